@@ -1,0 +1,347 @@
+//! Model parameters of the arm (MODEL.md §2–4), as plain data.
+//!
+//! [`Params`] holds every number of the model under the paper's names. The
+//! paper's values are the [`Default`]. Files are TOML or JSON with the same
+//! field names; a field left out takes the paper's value, an unknown field is
+//! an error (a typo must not silently fall back to a default).
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Assembly mode of one loop (MODEL.md §3): each loop is a triangle and
+/// closes in two mirror-image ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AssemblyMode {
+    /// The paper's mode: loop 1 with cos θ2 > 0 (boom forward), loop 2 with
+    /// sin θ5 > 0.
+    #[default]
+    Reference,
+    /// The mirror image: loop 1 with cos θ2 < 0, loop 2 with sin θ5 < 0.
+    Flipped,
+}
+
+impl AssemblyMode {
+    /// +1 for [`AssemblyMode::Reference`], −1 for [`AssemblyMode::Flipped`].
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            AssemblyMode::Reference => 1.0,
+            AssemblyMode::Flipped => -1.0,
+        }
+    }
+}
+
+/// Every parameter of the model. Lengths in m, masses in kg, g in m/s²,
+/// angles in rad.
+///
+/// Build with struct-update syntax from the default and check with
+/// [`Params::validate`] (or let [`crate::Arm::new`] do it):
+///
+/// ```
+/// use hydroarm::Params;
+/// let p = Params { m3: 0.0, m4: 0.0, m6: 0.0, m7: 0.0, ..Params::default() };
+/// assert!(p.validate().is_ok());
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Height of joint B above the base (column length), m.
+    pub l1: f64,
+    /// Height of cylinder 1's lower pivot A above the base, m (l10 + l11 = l1).
+    pub l10: f64,
+    /// Distance A–B along the column, m.
+    pub l11: f64,
+    /// Boom length B–F, m.
+    pub l2: f64,
+    /// Distance H–F along the boom, m (l23 + l21 = l2).
+    pub l21: f64,
+    /// Distance B–C along the boom (cylinder 1's upper pivot), m.
+    pub l22: f64,
+    /// Distance B–H along the boom (cylinder 2's lower pivot), m.
+    pub l23: f64,
+    /// Length of cylinder 1's barrel; cylinder 1 spans l3 + d4, m.
+    pub l3: f64,
+    /// Length of cylinder 1's rod, m.
+    pub l4: f64,
+    /// Arm length F–E, m.
+    pub l5: f64,
+    /// Distance F–G along the arm (cylinder 2's upper pivot), m.
+    pub l51: f64,
+    /// Length of cylinder 2's barrel; cylinder 2 spans l6 + d7, m.
+    pub l6: f64,
+    /// Length of cylinder 2's rod, m.
+    pub l7: f64,
+    /// Column mass, kg.
+    pub m1: f64,
+    /// Boom mass, kg.
+    pub m2: f64,
+    /// Barrel of cylinder 1, kg.
+    pub m3: f64,
+    /// Rod of cylinder 1, kg.
+    pub m4: f64,
+    /// Arm mass, kg.
+    pub m5: f64,
+    /// Barrel of cylinder 2, kg.
+    pub m6: f64,
+    /// Rod of cylinder 2, kg.
+    pub m7: f64,
+    /// Gravitational acceleration, m/s², acting along −z.
+    pub g: f64,
+    /// Lower slew limit `theta1_min`, rad.
+    pub theta1_min: f64,
+    /// Upper slew limit `theta1_max`, rad.
+    pub theta1_max: f64,
+    /// Lower stroke limit of cylinder 1 `d4_min`, m.
+    pub d4_min: f64,
+    /// Upper stroke limit of cylinder 1 `d4_max`, m (the paper: l4).
+    pub d4_max: f64,
+    /// Lower stroke limit of cylinder 2 `d7_min`, m.
+    pub d7_min: f64,
+    /// Upper stroke limit of cylinder 2 `d7_max`, m (the paper: l7).
+    pub d7_max: f64,
+    /// A loop whose |sin μ| is below this counts as at a dead point
+    /// (MODEL.md §3); in (0, 1).
+    pub dead_point_margin: f64,
+    /// Assembly mode of loop 1.
+    pub loop1_mode: AssemblyMode,
+    /// Assembly mode of loop 2.
+    pub loop2_mode: AssemblyMode,
+}
+
+impl Default for Params {
+    /// The paper's arm (MODEL.md §2, §4), g = 9.81 m/s².
+    fn default() -> Self {
+        let five_sixths_pi = 5.0 * core::f64::consts::PI / 6.0;
+        Params {
+            l1: 0.7,
+            l10: 0.4,
+            l11: 0.3,
+            l2: 0.6,
+            l21: 0.4,
+            l22: 0.4,
+            l23: 0.2,
+            l3: 0.4,
+            l4: 0.4,
+            l5: 1.2,
+            l51: 0.8,
+            l6: 0.4,
+            l7: 0.4,
+            m1: 80.0,
+            m2: 60.0,
+            m3: 20.0,
+            m4: 10.0,
+            m5: 50.0,
+            m6: 20.0,
+            m7: 10.0,
+            g: 9.81,
+            theta1_min: -five_sixths_pi,
+            theta1_max: five_sixths_pi,
+            d4_min: 0.1,
+            d4_max: 0.4,
+            d7_min: 0.1,
+            d7_max: 0.4,
+            dead_point_margin: 0.01,
+            loop1_mode: AssemblyMode::Reference,
+            loop2_mode: AssemblyMode::Reference,
+        }
+    }
+}
+
+/// Relative tolerance of the geometric identities l10 + l11 = l1 and
+/// l23 + l21 = l2: loose enough for decimal input, tight enough to catch a
+/// parameter changed on one side only.
+const GEOMETRY_RTOL: f64 = 1e-9;
+
+impl Params {
+    /// The paper's parameters (same as [`Default`]).
+    pub fn paper() -> Self {
+        Self::default()
+    }
+
+    /// The paper's first inverse-dynamics case (MODEL.md §6): massless
+    /// cylinders, m3 = m4 = m6 = m7 = 0.
+    pub fn paper_massless_cylinders() -> Self {
+        Params { m3: 0.0, m4: 0.0, m6: 0.0, m7: 0.0, ..Self::default() }
+    }
+
+    /// Names and values of all numeric parameters, in declaration order.
+    pub fn numeric(&self) -> [(&'static str, f64); 28] {
+        [
+            ("l1", self.l1),
+            ("l10", self.l10),
+            ("l11", self.l11),
+            ("l2", self.l2),
+            ("l21", self.l21),
+            ("l22", self.l22),
+            ("l23", self.l23),
+            ("l3", self.l3),
+            ("l4", self.l4),
+            ("l5", self.l5),
+            ("l51", self.l51),
+            ("l6", self.l6),
+            ("l7", self.l7),
+            ("m1", self.m1),
+            ("m2", self.m2),
+            ("m3", self.m3),
+            ("m4", self.m4),
+            ("m5", self.m5),
+            ("m6", self.m6),
+            ("m7", self.m7),
+            ("g", self.g),
+            ("theta1_min", self.theta1_min),
+            ("theta1_max", self.theta1_max),
+            ("d4_min", self.d4_min),
+            ("d4_max", self.d4_max),
+            ("d7_min", self.d7_min),
+            ("d7_max", self.d7_max),
+            ("dead_point_margin", self.dead_point_margin),
+        ]
+    }
+
+    /// Checks every rule of MODEL.md §2: all numbers finite, lengths > 0,
+    /// masses ≥ 0, g ≥ 0, l10 + l11 = l1, l23 + l21 = l2, each lower limit
+    /// below its upper limit, the dead-point margin in (0, 1). The error names
+    /// the first parameter that breaks a rule and its value.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in self.numeric() {
+            if !value.is_finite() {
+                return Err(Error::InvalidParameter { name, value, requirement: "must be finite" });
+            }
+        }
+        let lengths = [
+            ("l1", self.l1),
+            ("l10", self.l10),
+            ("l11", self.l11),
+            ("l2", self.l2),
+            ("l21", self.l21),
+            ("l22", self.l22),
+            ("l23", self.l23),
+            ("l3", self.l3),
+            ("l4", self.l4),
+            ("l5", self.l5),
+            ("l51", self.l51),
+            ("l6", self.l6),
+            ("l7", self.l7),
+        ];
+        for (name, value) in lengths {
+            if value <= 0.0 {
+                return Err(Error::InvalidParameter { name, value, requirement: "must be > 0 (a length in m)" });
+            }
+        }
+        let masses = [
+            ("m1", self.m1),
+            ("m2", self.m2),
+            ("m3", self.m3),
+            ("m4", self.m4),
+            ("m5", self.m5),
+            ("m6", self.m6),
+            ("m7", self.m7),
+        ];
+        for (name, value) in masses {
+            if value < 0.0 {
+                return Err(Error::InvalidParameter { name, value, requirement: "must be >= 0 (a mass in kg)" });
+            }
+        }
+        if self.m2 + self.m5 <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "m2",
+                value: self.m2,
+                requirement: "m2 + m5 must be > 0 (boom and arm cannot both be massless: the mass matrix would be singular)",
+            });
+        }
+        if self.g < 0.0 {
+            return Err(Error::InvalidParameter { name: "g", value: self.g, requirement: "must be >= 0 (m/s^2, acting along -z)" });
+        }
+        let close = |a: f64, b: f64| (a - b).abs() <= GEOMETRY_RTOL * a.abs().max(b.abs());
+        if !close(self.l10 + self.l11, self.l1) {
+            return Err(Error::InconsistentParameters { relation: "l10 + l11 = l1", lhs: self.l10 + self.l11, rhs: self.l1 });
+        }
+        if !close(self.l23 + self.l21, self.l2) {
+            return Err(Error::InconsistentParameters { relation: "l23 + l21 = l2", lhs: self.l23 + self.l21, rhs: self.l2 });
+        }
+        let ordered = [
+            ("theta1_min < theta1_max", self.theta1_min, self.theta1_max),
+            ("d4_min < d4_max", self.d4_min, self.d4_max),
+            ("d7_min < d7_max", self.d7_min, self.d7_max),
+        ];
+        for (relation, lo, hi) in ordered {
+            if lo >= hi {
+                return Err(Error::InconsistentParameters { relation, lhs: lo, rhs: hi });
+            }
+        }
+        let m = self.dead_point_margin;
+        if !(m > 0.0 && m < 1.0) {
+            return Err(Error::InvalidParameter { name: "dead_point_margin", value: m, requirement: "must be in (0, 1)" });
+        }
+        Ok(())
+    }
+
+    /// Parses TOML and validates.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let p: Params = toml::from_str(text).map_err(|e| Error::ParameterFile(format!("TOML: {e}")))?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Parses JSON and validates.
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        let p: Params = serde_json::from_str(text).map_err(|e| Error::ParameterFile(format!("JSON: {e}")))?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The parameters as TOML.
+    pub fn to_toml_string(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::ParameterFile(format!("TOML: {e}")))
+    }
+
+    /// The parameters as pretty-printed JSON.
+    pub fn to_json_string(&self) -> Result<String> {
+        serde_json::to_string_pretty(self).map_err(|e| Error::ParameterFile(format!("JSON: {e}")))
+    }
+
+    /// Loads a `.toml` or `.json` file (by extension) and validates it.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))?;
+        match Format::of(path)? {
+            Format::Toml => Self::from_toml_str(&text),
+            Format::Json => Self::from_json_str(&text),
+        }
+        .map_err(|e| match e {
+            Error::ParameterFile(m) => Error::ParameterFile(format!("{}: {m}", path.display())),
+            other => other,
+        })
+    }
+
+    /// Saves to a `.toml` or `.json` file (by extension).
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let text = match Format::of(path)? {
+            Format::Toml => self.to_toml_string()?,
+            Format::Json => self.to_json_string()?,
+        };
+        std::fs::write(path, text).map_err(|e| Error::ParameterFile(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+enum Format {
+    Toml,
+    Json,
+}
+
+impl Format {
+    fn of(path: &Path) -> Result<Self> {
+        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("toml") => Ok(Format::Toml),
+            Some("json") => Ok(Format::Json),
+            _ => Err(Error::ParameterFile(format!(
+                "{}: unknown file type; use a .toml or .json extension",
+                path.display()
+            ))),
+        }
+    }
+}

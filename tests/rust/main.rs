@@ -1,0 +1,3 @@
+//! Integration tests of hydroarm-core, one module per idea.
+mod common;
+mod closure;
