@@ -1,1 +1,26 @@
-//! Python bindings (filled in by the Python-module issue).
+//! Python bindings of hydroarm: the native module `hydroarm._native`.
+//!
+//! Thin: conversion between numpy arrays and core values, batching, and the
+//! mapping of core errors to Python exceptions. No physics lives here; the
+//! pure-Python package `python/hydroarm` is the public face.
+
+mod arm;
+mod batch;
+mod errors;
+mod paper;
+mod params;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<arm::PyArm>()?;
+    m.add_function(wrap_pyfunction!(paper::paper_fk_inputs, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_ik_path, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_fd_initial_state, m)?)?;
+    m.add("PAPER_T_END", paper::T_END)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

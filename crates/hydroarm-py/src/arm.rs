@@ -1,0 +1,217 @@
+//! The native `Arm`: a frozen wrapper of `hydroarm::Arm` whose methods take
+//! and return float64 arrays, one state or a batch (see `batch`).
+
+use crate::batch::{self, Input};
+use crate::errors::to_pyerr;
+use crate::params;
+use hydroarm::nalgebra::{Dim, Matrix, RawStorage};
+use hydroarm::{Arm, Params};
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// Writes a matrix into `out` in row-major (numpy C) order.
+#[inline]
+pub(crate) fn write_matrix<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(out: &mut [f64], m: &Matrix<f64, R, C, S>) {
+    let cols = m.ncols();
+    for r in 0..m.nrows() {
+        for c in 0..cols {
+            out[r * cols + c] = m[(r, c)];
+        }
+    }
+}
+
+type Array<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
+
+/// Native arm (use `hydroarm.Arm`, which wraps it).
+#[pyclass(name = "Arm", module = "hydroarm._native", frozen)]
+pub struct PyArm {
+    arm: Arm,
+}
+
+impl PyArm {
+    fn build(py: Python<'_>, p: Params) -> PyResult<Self> {
+        Arm::new(p).map(|arm| PyArm { arm }).map_err(|e| to_pyerr(py, e))
+    }
+}
+
+#[pymethods]
+impl PyArm {
+    /// The paper's arm with parameters overridden by name.
+    #[new]
+    #[pyo3(signature = (**overrides))]
+    fn new(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::build(py, params::with_overrides(overrides)?)
+    }
+
+    /// Loads a `.toml` or `.json` parameter file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let p = Params::load(&path).map_err(|e| to_pyerr(py, e))?;
+        Self::build(py, p)
+    }
+
+    /// Parses TOML parameter text.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Self::build(py, Params::from_toml_str(text).map_err(|e| to_pyerr(py, e))?)
+    }
+
+    /// Parses JSON parameter text.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Self::build(py, Params::from_json_str(text).map_err(|e| to_pyerr(py, e))?)
+    }
+
+    /// Saves the parameters to a `.toml` or `.json` file.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        self.arm.params().save(&path).map_err(|e| to_pyerr(py, e))
+    }
+
+    /// The parameters as TOML text.
+    fn to_toml(&self, py: Python<'_>) -> PyResult<String> {
+        self.arm.params().to_toml_string().map_err(|e| to_pyerr(py, e))
+    }
+
+    /// The parameters as JSON text.
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        self.arm.params().to_json_string().map_err(|e| to_pyerr(py, e))
+    }
+
+    /// The parameters as a dict.
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        params::to_dict(py, self.arm.params())
+    }
+
+    /// Every parameter name.
+    #[staticmethod]
+    fn param_names() -> Vec<&'static str> {
+        params::names()
+    }
+
+    /// Stroke intervals (min, max) over which loops 1 and 2 can close, m.
+    fn assembly_domain(&self) -> [(f64, f64); 2] {
+        [self.arm.assembly_domain(hydroarm::Loop::One), self.arm.assembly_domain(hydroarm::Loop::Two)]
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyArm>().is_ok_and(|o| o.get().arm == self.arm)
+    }
+
+    // ---- kinematics -------------------------------------------------
+
+    /// z = (θ2, θ3, θ5, θ6): (4,) or (N, 4).
+    fn closure<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "closure", &[&q], &[4], |v, i, out| {
+            out.copy_from_slice(arm.closure(&v[0].vec3(i))?.z.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Transmission angles (μ1, μ2): (2,) or (N, 2).
+    fn transmission_angles<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "transmission_angles", &[&q], &[2], |v, i, out| {
+            out.copy_from_slice(arm.closure(&v[0].vec3(i))?.mu.as_slice());
+            Ok(())
+        })
+    }
+
+    /// End-effector position E: (3,) or (N, 3).
+    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "fk", &[&q], &[3], |v, i, out| {
+            out.copy_from_slice(arm.ee_position(&v[0].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// End-effector pose H0E: (4, 4) or (N, 4, 4).
+    fn pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "pose", &[&q], &[4, 4], |v, i, out| {
+            write_matrix(out, &arm.pose(&v[0].vec3(i))?);
+            Ok(())
+        })
+    }
+
+    /// Points A, B, C, F, G, H, E: (7, 3) or (N, 7, 3).
+    fn points<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "points", &[&q], &[7, 3], |v, i, out| {
+            let pts = arm.points(&v[0].vec3(i))?;
+            for (slot, (_, p)) in out.chunks_exact_mut(3).zip(pts.named()) {
+                slot.copy_from_slice(p.as_slice());
+            }
+            Ok(())
+        })
+    }
+
+    /// The names of the points, in the order of `points`.
+    #[staticmethod]
+    fn point_names() -> Vec<&'static str> {
+        let pts = hydroarm::Points {
+            a: hydroarm::Vector3::zeros(),
+            b: hydroarm::Vector3::zeros(),
+            c: hydroarm::Vector3::zeros(),
+            f: hydroarm::Vector3::zeros(),
+            g: hydroarm::Vector3::zeros(),
+            h: hydroarm::Vector3::zeros(),
+            e: hydroarm::Vector3::zeros(),
+        };
+        pts.named().iter().map(|(n, _)| *n).collect()
+    }
+
+    /// Jacobian ∂E/∂q: (3, 3) or (N, 3, 3).
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "jacobian", &[&q], &[3, 3], |v, i, out| {
+            write_matrix(out, &arm.ee_jacobian(&v[0].vec3(i))?);
+            Ok(())
+        })
+    }
+
+    /// J̇ along q̇: (3, 3) or (N, 3, 3).
+    fn jacobian_dot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "jacobian_dot", &[&q, &qd], &[3, 3], |v, i, out| {
+            write_matrix(out, &arm.ee_jacobian_dot(&v[0].vec3(i), &v[1].vec3(i))?);
+            Ok(())
+        })
+    }
+
+    /// Ė = J q̇: (3,) or (N, 3).
+    fn ee_velocity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "ee_velocity", &[&q, &qd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.ee_velocity(&v[0].vec3(i), &v[1].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Ë = J q̈ + J̇ q̇: (3,) or (N, 3).
+    fn ee_acceleration<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "ee_acceleration", &[&q, &qd, &qdd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.ee_acceleration(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+}

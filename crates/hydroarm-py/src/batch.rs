@@ -1,0 +1,234 @@
+//! Batches: one state or N states per call, run without the GIL and split
+//! across threads for large N.
+//!
+//! Each argument is a float64 array of shape `(w,)` (one state) or `(N, w)`
+//! (a batch). A `(w,)` argument next to batched ones is used for every row.
+//! The result has shape `tail` for one state, `(N, *tail)` for a batch. A
+//! failing state stops the batch with the error of the lowest failing index,
+//! whatever the thread split, so a batch fails exactly as the loop over its
+//! states would.
+
+use crate::errors::{to_pyerr_at, InputError};
+use hydroarm::{Error, Vector3};
+use numpy::{IxDyn, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Fewer states than this per thread are not worth a thread's start.
+const MIN_STATES_PER_THREAD: usize = 2048;
+
+/// One argument of a batch call, borrowed from its numpy array.
+pub struct Input<'py> {
+    name: &'static str,
+    array: PyReadonlyArrayDyn<'py, f64>,
+    width: usize,
+    /// Number of rows; `None` for a single state of shape `(width,)`.
+    rows: Option<usize>,
+}
+
+impl<'py> Input<'py> {
+    /// Borrows `obj` as argument `name`: a C-contiguous float64 array of
+    /// shape `(width,)` or `(N, width)`.
+    pub fn new(obj: &Bound<'py, PyAny>, name: &'static str, width: usize) -> PyResult<Self> {
+        let array: PyReadonlyArrayDyn<'py, f64> = obj.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name} must be a float64 numpy array of shape ({width},) or (N, {width}), got {}",
+                describe(obj)
+            ))
+        })?;
+        let shape = array.shape().to_vec();
+        let rows = match shape.as_slice() {
+            [w] if *w == width => None,
+            [n, w] if *w == width => Some(*n),
+            _ => {
+                return Err(InputError::new_err(format!(
+                    "{name} must have shape ({width},) or (N, {width}), got {shape:?}"
+                )));
+            }
+        };
+        if !array.is_c_contiguous() {
+            return Err(InputError::new_err(format!("{name} must be C-contiguous")));
+        }
+        Ok(Input { name, array, width, rows })
+    }
+
+    fn view(&self) -> View<'_> {
+        View {
+            data: self.array.as_slice().expect("checked C-contiguous"),
+            width: self.width,
+            stride: if self.rows.map_or(true, |n| n == 1) { 0 } else { self.width },
+        }
+    }
+}
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    if let Ok(dtype) = obj.getattr("dtype") {
+        format!("an array of dtype {dtype}")
+    } else {
+        format!("{}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into()))
+    }
+}
+
+/// A GIL-free view of an [`Input`]: row `i` of a batch, or the one state
+/// for every `i`.
+#[derive(Clone, Copy)]
+pub struct View<'a> {
+    data: &'a [f64],
+    width: usize,
+    stride: usize,
+}
+
+impl View<'_> {
+    /// Row `i` (the single state where the input is not batched).
+    #[inline]
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.data[i * self.stride..i * self.stride + self.width]
+    }
+    /// Row `i` as a 3-vector (inputs of width 3).
+    #[inline]
+    pub fn vec3(&self, i: usize) -> Vector3 {
+        Vector3::from_row_slice(self.row(i))
+    }
+}
+
+/// Works out the batch size of `inputs` and whether the call is batched.
+fn batch_size(inputs: &[&Input<'_>]) -> PyResult<(usize, bool)> {
+    let mut n: Option<usize> = None;
+    let mut batched = false;
+    for inp in inputs {
+        if let Some(r) = inp.rows {
+            batched = true;
+            match n {
+                None => n = Some(r),
+                Some(m) if m == r => {}
+                // A batch of one is used for every row, as numpy would
+                // broadcast it.
+                Some(1) => n = Some(r),
+                Some(m) if r == 1 => n = Some(m),
+                Some(m) => {
+                    let shapes: Vec<String> = inputs
+                        .iter()
+                        .map(|i| match i.rows {
+                            Some(r) => format!("{} ({r}, {})", i.name, i.width),
+                            None => format!("{} ({},)", i.name, i.width),
+                        })
+                        .collect();
+                    return Err(InputError::new_err(format!(
+                        "batch sizes differ ({m} vs {r}): {}",
+                        shapes.join(", ")
+                    )));
+                }
+            }
+        }
+    }
+    Ok((n.unwrap_or(1), batched))
+}
+
+/// Runs `f(views, i, out)` for every state `i` of the batch made of
+/// `inputs`, writing `out` (the state's `tail`-shaped result, flattened in
+/// C order) into a new array. `what` names the result for the non-finite
+/// guard. The work runs with the GIL released, on several threads for a
+/// large batch.
+pub fn run<'py, F>(
+    py: Python<'py>,
+    what: &'static str,
+    inputs: &[&Input<'py>],
+    tail: &[usize],
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(&[View<'_>], usize, &mut [f64]) -> hydroarm::Result<()> + Sync,
+{
+    let (n, batched) = batch_size(inputs)?;
+    let k: usize = tail.iter().product();
+    let mut dims = Vec::with_capacity(tail.len() + 1);
+    if batched {
+        dims.push(n);
+    }
+    dims.extend_from_slice(tail);
+    let out = PyArrayDyn::<f64>::zeros(py, IxDyn(&dims), false);
+    {
+        let mut rw = out.readwrite();
+        let slots = rw.as_slice_mut().expect("a new array is contiguous");
+        let views: Vec<View<'_>> = inputs.iter().map(|i| i.view()).collect();
+        let result = py.detach(|| fill(n, k, &views, slots, what, &f));
+        if let Err((i, e)) = result {
+            return Err(to_pyerr_at(py, e, batched.then_some(i)));
+        }
+    }
+    Ok(out)
+}
+
+/// The thread count for `n` states.
+fn threads_for(n: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    cores.min(n / MIN_STATES_PER_THREAD).max(1)
+}
+
+fn fill<F>(
+    n: usize,
+    k: usize,
+    views: &[View<'_>],
+    out: &mut [f64],
+    what: &'static str,
+    f: &F,
+) -> Result<(), (usize, Error)>
+where
+    F: Fn(&[View<'_>], usize, &mut [f64]) -> hydroarm::Result<()> + Sync,
+{
+    // The lowest failing index found so far, by any thread: rows above it
+    // need not be computed.
+    let first_bad = AtomicUsize::new(usize::MAX);
+    let chunk_range = |start: usize, out: &mut [f64]| -> Result<(), (usize, Error)> {
+        for (j, slot) in out.chunks_exact_mut(k.max(1)).enumerate() {
+            let i = start + j;
+            if i > first_bad.load(Ordering::Relaxed) {
+                break;
+            }
+            let r = f(views, i, slot).and_then(|()| {
+                if slot.iter().all(|x| x.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(Error::NonFiniteResult { what })
+                }
+            });
+            if let Err(e) = r {
+                first_bad.fetch_min(i, Ordering::Relaxed);
+                return Err((i, e));
+            }
+        }
+        Ok(())
+    };
+    if k == 0 || n == 0 {
+        return Ok(());
+    }
+    let threads = threads_for(n);
+    if threads == 1 {
+        return chunk_range(0, out);
+    }
+    let per = n.div_ceil(threads);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = out
+            .chunks_mut(per * k)
+            .enumerate()
+            .map(|(c, part)| {
+                let chunk_range = &chunk_range;
+                s.spawn(move || chunk_range(c * per, part))
+            })
+            .collect();
+        let mut first: Option<(usize, Error)> = None;
+        for h in handles {
+            match h.join() {
+                Ok(Ok(())) => {}
+                Ok(Err((i, e))) => {
+                    if first.as_ref().map_or(true, |(j, _)| i < *j) {
+                        first = Some((i, e));
+                    }
+                }
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        first.map_or(Ok(()), Err)
+    })
+}

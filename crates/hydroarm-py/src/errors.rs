@@ -1,0 +1,148 @@
+//! The Python exception classes and the one mapping from core errors to them.
+//!
+//! Every class subclasses `ValueError` through `HydroarmError`, so code that
+//! catches `ValueError` keeps working; the message is the core error's
+//! `Display` text, which names the bad value and the valid range.
+
+use hydroarm::Error;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::{create_exception, PyTypeInfo};
+
+create_exception!(
+    hydroarm,
+    HydroarmError,
+    PyValueError,
+    "Base class of every hydroarm error (a ValueError)."
+);
+create_exception!(
+    hydroarm,
+    ParameterError,
+    HydroarmError,
+    "A model parameter is invalid, inconsistent with the others, or unknown."
+);
+create_exception!(
+    hydroarm,
+    ParameterFileError,
+    ParameterError,
+    "A parameter file cannot be read, has an unknown extension, or does not parse."
+);
+create_exception!(
+    hydroarm,
+    InputError,
+    HydroarmError,
+    "An input is NaN or infinite, or an array has the wrong shape."
+);
+create_exception!(
+    hydroarm,
+    ClosureError,
+    HydroarmError,
+    "A loop cannot close: a stroke is outside its loop's assembly domain."
+);
+create_exception!(
+    hydroarm,
+    DeadPointError,
+    ClosureError,
+    "A loop is inside its dead-point margin (|sin mu| < dead_point_margin): rates and forces are unbounded there."
+);
+create_exception!(
+    hydroarm,
+    ReachError,
+    HydroarmError,
+    "An end-effector target has no inverse-kinematics solution."
+);
+create_exception!(
+    hydroarm,
+    SolverError,
+    HydroarmError,
+    "A numerical solve failed: Newton did not converge, a matrix is not positive definite, or a result overflowed."
+);
+create_exception!(
+    hydroarm,
+    OptionError,
+    HydroarmError,
+    "An integrator or simulation option is invalid."
+);
+
+/// The exception class for a core error. The one place where core error
+/// variants meet Python classes.
+fn class_of<'py>(py: Python<'py>, e: &Error) -> Bound<'py, pyo3::types::PyType> {
+    match e {
+        Error::InvalidParameter { .. } | Error::InconsistentParameters { .. } => ParameterError::type_object(py),
+        Error::ParameterFile(_) => ParameterFileError::type_object(py),
+        Error::NonFinite { .. } => InputError::type_object(py),
+        Error::OutOfAssembly { .. } => ClosureError::type_object(py),
+        Error::DeadPoint { .. } => DeadPointError::type_object(py),
+        Error::Unreachable { .. } => ReachError::type_object(py),
+        Error::NotConverged { .. } | Error::NotPositiveDefinite { .. } | Error::NonFiniteResult { .. } => {
+            SolverError::type_object(py)
+        }
+        Error::InvalidOption { .. } => OptionError::type_object(py),
+        // The core's enum is non-exhaustive: a variant added later still
+        // raises a hydroarm error (a ValueError), just not a specific one.
+        _ => HydroarmError::type_object(py),
+    }
+}
+
+/// Maps a core error to its Python exception, carrying the core message.
+/// Details that a caller may want to test without parsing the message are
+/// attributes of the exception: `loop` (1 or 2) and `stroke` for closure
+/// and dead-point errors, `name` for parameter, input and option errors.
+pub fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
+    to_pyerr_at(py, e, None)
+}
+
+/// As [`to_pyerr`], for the state at `index` of a batch: the message starts
+/// with `state {index}: ` and the exception's `index` attribute is set.
+pub fn to_pyerr_at(py: Python<'_>, e: Error, index: Option<usize>) -> PyErr {
+    let msg = match index {
+        Some(i) => format!("state {i}: {e}"),
+        None => e.to_string(),
+    };
+    let err = PyErr::from_type(class_of(py, &e), msg);
+    let value = err.value(py);
+    // Setting attributes on a fresh exception instance cannot fail in
+    // practice; if it did, the exception itself is still right.
+    let _ = value.setattr("index", index);
+    match &e {
+        Error::OutOfAssembly { lp, stroke, value: v, .. } => {
+            let _ = value.setattr("loop", lp.number());
+            let _ = value.setattr("stroke", *stroke);
+            let _ = value.setattr("value", *v);
+        }
+        Error::DeadPoint { lp, stroke, stroke_value, .. } => {
+            let _ = value.setattr("loop", lp.number());
+            let _ = value.setattr("stroke", *stroke);
+            let _ = value.setattr("value", *stroke_value);
+        }
+        Error::InvalidParameter { name, value: v, .. } | Error::InvalidOption { name, value: v, .. } => {
+            let _ = value.setattr("name", *name);
+            let _ = value.setattr("value", *v);
+        }
+        Error::NonFinite { name, index: entry, value: v } => {
+            let _ = value.setattr("name", *name);
+            let _ = value.setattr("entry", *entry);
+            let _ = value.setattr("value", *v);
+        }
+        Error::Unreachable { why, .. } => {
+            let _ = value.setattr("reason", why.to_string());
+        }
+        _ => {}
+    }
+    err
+}
+
+/// Registers the exception classes in the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("HydroarmError", py.get_type::<HydroarmError>())?;
+    m.add("ParameterError", py.get_type::<ParameterError>())?;
+    m.add("ParameterFileError", py.get_type::<ParameterFileError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("ClosureError", py.get_type::<ClosureError>())?;
+    m.add("DeadPointError", py.get_type::<DeadPointError>())?;
+    m.add("ReachError", py.get_type::<ReachError>())?;
+    m.add("SolverError", py.get_type::<SolverError>())?;
+    m.add("OptionError", py.get_type::<OptionError>())?;
+    Ok(())
+}

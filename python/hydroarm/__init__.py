@@ -1,0 +1,346 @@
+"""hydroarm: kinematics and dynamics of a hydraulic manipulator with local closed loops.
+
+The arm of My & Hoan (2019): a slewing column, a boom and an arm, the boom and
+the arm each driven by a hydraulic cylinder that closes a small loop. The
+repository's ``shared/MODEL.md`` states the model; this package is a numpy
+front to its Rust implementation.
+
+Coordinates (all SI, angles in radians):
+
+- ``q = (theta1, d4, d7)``: slew angle (rad), stroke of cylinder 1 (m),
+  stroke of cylinder 2 (m): the active coordinates every function takes.
+- ``z = (theta2, theta3, theta5, theta6)`` (rad): the dependent angles that
+  the loop closures fix.
+- forces ``tau = (tau1, F4, F7)``: slew torque (N·m), cylinder forces (N,
+  positive extends the stroke).
+
+Batches: every per-state method takes one state, shape ``(3,)`` per
+argument, or a batch, shape ``(N, 3)``, and then returns arrays with a leading
+``N`` axis. A ``(3,)`` argument next to batched ones is used for every row.
+Batches run with the GIL released, split over the machine's cores when large.
+If any state of a batch fails, the call raises the error of the failing state
+with the lowest index; the message starts with ``state {i}:`` and the
+exception's ``index`` attribute is ``i`` (``None`` for an unbatched call).
+
+Errors: every model error is a :class:`HydroarmError`, which is a
+``ValueError``; see the subclasses below. Input that is not an array of real
+numbers is a ``TypeError``.
+
+Example::
+
+    >>> import hydroarm
+    >>> arm = hydroarm.Arm()
+    >>> arm.inverse_dynamics([0, 0.1, 0.1], [0, 0, 0], [0, 0, 0])  # doctest: +SKIP
+    array([   0.        , 1194.27554..., 1029.23492...])
+"""
+
+from __future__ import annotations
+
+import difflib
+import errno
+import os
+from typing import Any, Dict, Optional, Union
+
+import numpy as np
+
+from . import _native, paper
+from ._convert import as_states
+from ._native import (
+    ClosureError,
+    DeadPointError,
+    HydroarmError,
+    InputError,
+    OptionError,
+    ParameterError,
+    ParameterFileError,
+    ReachError,
+    SolverError,
+)
+
+__version__: str = _native.__version__
+
+__all__ = [
+    "Arm",
+    "HydroarmError",
+    "ParameterError",
+    "ParameterFileError",
+    "InputError",
+    "ClosureError",
+    "DeadPointError",
+    "ReachError",
+    "SolverError",
+    "OptionError",
+    "PARAMETER_NAMES",
+    "POINT_NAMES",
+    "paper",
+    "__version__",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+#: Every parameter name that :class:`Arm` accepts, in the model's order:
+#: lengths ``l1 … l7`` (m), masses ``m1 … m7`` (kg), ``g`` (m/s²), the slew
+#: and stroke limits ``theta1_min``, ``theta1_max`` (rad), ``d4_min``,
+#: ``d4_max``, ``d7_min``, ``d7_max`` (m), ``dead_point_margin`` (a bound on
+#: |sin μ|), and ``loop1_mode``, ``loop2_mode`` (``"reference"`` or
+#: ``"flipped"``).
+PARAMETER_NAMES: "tuple[str, ...]" = tuple(_native.Arm.param_names())
+
+#: Names of the points that :meth:`Arm.points` returns (MODEL.md §2): A, B, C
+#: (cylinder 1's pivots and the boom pivot), F (arm pivot), G, H (cylinder
+#: 2's pivots) and E (end effector).
+POINT_NAMES: "tuple[str, ...]" = tuple(_native.Arm.point_names())
+
+
+def _check_names(names: "list[str]") -> None:
+    for name in names:
+        if name not in PARAMETER_NAMES:
+            close = difflib.get_close_matches(name, PARAMETER_NAMES, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ParameterError(
+                f"unknown parameter {name!r}{hint} The parameters are: {', '.join(PARAMETER_NAMES)}"
+            )
+
+
+class Arm:
+    """A hydraulic arm of the kind of MODEL.md, immutable and thread-safe.
+
+    ``Arm()`` is the paper's arm; keyword arguments override parameters by the
+    paper's names (see :data:`PARAMETER_NAMES`), e.g.
+    ``Arm(l11=0.32, l10=0.38, m3=0.0, g=9.80665)``. Lengths are in m, masses in
+    kg, g in m/s², angles in rad. Unnamed parameters keep the paper's values.
+
+    Raises:
+        ParameterError: an unknown name (the message names it and suggests
+            the closest known one), or a value that breaks a rule of MODEL.md
+            §2 (e.g. a length ≤ 0, or ``l10 + l11 != l1``).
+        TypeError: a value that is not a real number (or, for the modes, not
+            a string).
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, **params: Any) -> None:
+        _check_names(list(params))
+        self._native = _native.Arm(**params)
+
+    @classmethod
+    def _wrap(cls, native: _native.Arm) -> "Arm":
+        arm = cls.__new__(cls)
+        arm._native = native
+        return arm
+
+    # ---- parameters ---------------------------------------------------
+
+    @classmethod
+    def from_file(cls, path: PathLike) -> "Arm":
+        """Loads an arm from a parameter file, ``.toml`` or ``.json`` by extension.
+
+        The file holds parameters by the paper's names; a name left out takes
+        the paper's value, an unknown name is an error.
+
+        Raises:
+            FileNotFoundError: no such file.
+            ParameterFileError: unknown extension, unreadable or malformed
+                file, unknown field.
+            ParameterError: a value that breaks a rule of MODEL.md §2.
+        """
+        path = os.fspath(path)
+        if not os.path.exists(path):
+            raise FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), path)
+        return cls._wrap(_native.Arm.load(path))
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Arm":
+        """An arm from TOML text (same fields as a ``.toml`` parameter file)."""
+        return cls._wrap(_native.Arm.from_toml(text))
+
+    @classmethod
+    def from_json(cls, text: str) -> "Arm":
+        """An arm from JSON text (same fields as a ``.json`` parameter file)."""
+        return cls._wrap(_native.Arm.from_json(text))
+
+    def to_file(self, path: PathLike) -> None:
+        """Saves every parameter to ``path``, TOML or JSON by its extension.
+
+        Raises:
+            ParameterFileError: unknown extension or the file cannot be written.
+        """
+        self._native.save(os.fspath(path))
+
+    def to_toml(self) -> str:
+        """Every parameter as TOML text."""
+        return self._native.to_toml()
+
+    def to_json(self) -> str:
+        """Every parameter as JSON text."""
+        return self._native.to_json()
+
+    @property
+    def params(self) -> Dict[str, Union[float, str]]:
+        """Every parameter by name (a new dict): floats, and the loop modes as strings.
+
+        ``Arm(**arm.params) == arm``.
+        """
+        return self._native.params()
+
+    def replace(self, **params: Any) -> "Arm":
+        """A new arm with this arm's parameters, some overridden by name."""
+        _check_names(list(params))
+        merged = self.params
+        merged.update(params)
+        return Arm(**merged)
+
+    @property
+    def assembly_domain(self) -> "tuple[tuple[float, float], tuple[float, float]]":
+        """Stroke intervals ``((d4_lo, d4_hi), (d7_lo, d7_hi))`` in m over which
+        loops 1 and 2 can close at all (MODEL.md §3); both ends are dead points."""
+        (a, b), (c, d) = self._native.assembly_domain()
+        return ((a, b), (c, d))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Arm):
+            return NotImplemented
+        return self._native == other._native
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self.params.items())))
+
+    def __repr__(self) -> str:
+        default = _DEFAULT_PARAMS
+        changed = [f"{k}={v!r}" for k, v in self.params.items() if default.get(k) != v]
+        return f"hydroarm.Arm({', '.join(changed)})"
+
+    def __reduce__(self) -> Any:
+        return (_arm_from_params, (self.params,))
+
+    # ---- kinematics ---------------------------------------------------
+
+    def closure(self, q: Any) -> np.ndarray:
+        """Dependent angles ``z = (theta2, theta3, theta5, theta6)`` in rad, each in (−π, π].
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)``.
+
+        Returns:
+            ``(4,)`` or ``(N, 4)``. Defined at a dead point too.
+
+        Raises:
+            ClosureError: a stroke outside its loop's assembly domain.
+            InputError: NaN or infinite ``q``, or a wrong shape.
+        """
+        return self._native.closure(as_states(q, "q"))
+
+    def transmission_angles(self, q: Any) -> np.ndarray:
+        """Transmission angles ``(mu1, mu2) = (theta2 − theta3, theta5 − theta6)`` in rad.
+
+        A loop is at a dead point where ``|sin mu| < dead_point_margin``.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(2,)`` or ``(N, 2)``.
+        """
+        return self._native.transmission_angles(as_states(q, "q"))
+
+    def fk(self, q: Any) -> np.ndarray:
+        """End-effector position ``E = (x, y, z)`` in m (forward kinematics).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            ClosureError: a stroke outside its loop's assembly domain.
+        """
+        return self._native.fk(as_states(q, "q"))
+
+    def pose(self, q: Any) -> np.ndarray:
+        """End-effector pose ``H0E`` (homogeneous transform, paper eq. (1)).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(4, 4)`` or ``(N, 4, 4)``: rotation columns ``x_E, y_E, z_E``
+            of MODEL.md §2 and translation ``E`` in m.
+        """
+        return self._native.pose(as_states(q, "q"))
+
+    def points(self, q: Any) -> Dict[str, np.ndarray]:
+        """The named points of MODEL.md §2 in world coordinates, m.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            dict name → ``(3,)`` or ``(N, 3)``, names ``A, B, C, F, G, H, E``
+            (:data:`POINT_NAMES`) in that order.
+        """
+        pts = self._native.points(as_states(q, "q"))
+        return {name: pts[..., i, :] for i, name in enumerate(POINT_NAMES)}
+
+    def jacobian(self, q: Any) -> np.ndarray:
+        """End-effector Jacobian ``J = dE/dq``.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3, 3)`` or ``(N, 3, 3)``: row = x, y, z of E; column = theta1
+            (m/rad), d4, d7 (m/m).
+
+        Raises:
+            DeadPointError: a loop inside its dead-point margin.
+        """
+        return self._native.jacobian(as_states(q, "q"))
+
+    def jacobian_dot(self, q: Any, qd: Any) -> np.ndarray:
+        """Time derivative ``dJ/dt`` along ``qd``, so that ``Ë = J q̈ + J̇ q̇``.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+            qd: ``(3,)`` or ``(N, 3)``: ``(rad/s, m/s, m/s)``.
+
+        Returns:
+            ``(3, 3)`` or ``(N, 3, 3)``.
+        """
+        return self._native.jacobian_dot(as_states(q, "q"), as_states(qd, "qd"))
+
+    def ee_velocity(self, q: Any, qd: Any) -> np.ndarray:
+        """End-effector velocity ``Ė = J q̇`` in m/s.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+            qd: ``(3,)`` or ``(N, 3)``: ``(rad/s, m/s, m/s)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            DeadPointError: a loop inside its dead-point margin.
+        """
+        return self._native.ee_velocity(as_states(q, "q"), as_states(qd, "qd"))
+
+    def ee_acceleration(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        """End-effector acceleration ``Ë = J q̈ + J̇ q̇`` in m/s².
+
+        Args:
+            q, qd, qdd: ``(3,)`` or ``(N, 3)`` each; ``qdd`` in ``(rad/s², m/s², m/s²)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+        """
+        return self._native.ee_acceleration(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
+        )
+
+
+def _arm_from_params(params: Dict[str, Any]) -> Arm:
+    return Arm(**params)
+
+
+_DEFAULT_PARAMS: Dict[str, Union[float, str]] = _native.Arm().params()
