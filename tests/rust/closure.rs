@@ -26,3 +26,320 @@ fn fk_of_paper_inputs_is_the_papers_closed_form_path() {
     }
     assert!(worst < 1e-12, "worst |E_fk - E_paper| = {worst}");
 }
+
+
+use crate::common::{random_q, Rng};
+use hydroarm::{AssemblyMode, Error, Loop, Params, Vector4};
+
+fn all_modes() -> [(AssemblyMode, AssemblyMode); 4] {
+    use AssemblyMode::*;
+    [(Reference, Reference), (Reference, Flipped), (Flipped, Reference), (Flipped, Flipped)]
+}
+
+#[test]
+fn residual_vanishes_over_the_whole_assembly_domain_in_every_mode() {
+    let arm = Arm::default();
+    let (a4, b4) = arm.assembly_domain(Loop::One);
+    let (a7, b7) = arm.assembly_domain(Loop::Two);
+    let mut worst: f64 = 0.0;
+    for (m1, m2) in all_modes() {
+        for i in 0..=200 {
+            for j in 0..=50 {
+                let q = Vector3::new(0.2, a4 + (b4 - a4) * i as f64 / 200.0, a7 + (b7 - a7) * j as f64 / 50.0);
+                let cl = arm.closure_in_modes(&q, m1, m2).unwrap();
+                worst = worst.max(arm.residual(&cl.s()).amax());
+                // The mode is the one asked for.
+                if cl.dead_point.is_none() {
+                    assert_eq!(cl.z[0].cos() > 0.0, m1 == AssemblyMode::Reference);
+                    assert_eq!(cl.z[2].sin() > 0.0, m2 == AssemblyMode::Reference);
+                }
+            }
+        }
+    }
+    assert!(worst <= 1e-12, "worst |f(s)| = {worst}");
+}
+
+#[test]
+fn newton_agrees_with_the_closed_form() {
+    let arm = Arm::default();
+    let mut rng = Rng::new(1);
+    for (m1, m2) in all_modes() {
+        for _ in 0..500 {
+            let q = random_q(&arm, &mut rng, 0.05);
+            let cl = arm.closure_in_modes(&q, m1, m2).unwrap();
+            // Keep the two assembly modes of each loop well apart, so that
+            // the guess lies in the basin of the one asked for.
+            if cl.sin_mu.abs().min() < 0.05 || cl.z[0].cos().abs() < 0.3 || cl.z[2].sin().abs() < 0.3 {
+                continue;
+            }
+            let guess = cl.z + Vector4::new(rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02));
+            let sol = arm.closure_newton(&q, &guess, 1e-14, 50).unwrap();
+            assert!((sol.z - cl.z).amax() <= 1e-12, "{} vs {}", sol.z, cl.z);
+            assert!(sol.iterations <= 6, "{} iterations", sol.iterations);
+            // From a far guess Newton may land in any mode, but always on
+            // one of the closed-form solutions.
+            let far = Vector4::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+            if let Ok(sol) = arm.closure_newton(&q, &far, 1e-14, 100) {
+                let nearest = all_modes()
+                    .iter()
+                    .map(|&(a, b)| (arm.closure_in_modes(&q, a, b).unwrap().z - sol.z).map(hydroarm::closure::wrap_angle).amax())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(nearest <= 1e-12, "Newton from {far} found {} on no closed-form branch", sol.z);
+            }
+        }
+    }
+}
+
+#[test]
+fn newton_converges_quadratically() {
+    // Quadratic: each residual is at most C · (previous)², once close.
+    let arm = Arm::default();
+    let q = Vector3::new(0.0, 0.15, 0.2);
+    let z = arm.closure(&q).unwrap().z;
+    let guess = z + Vector4::new(0.05, -0.05, 0.05, -0.05);
+    let res: Vec<f64> = (0..5).map(|k| arm.closure_newton(&q, &guess, 0.0, k).map(|s| s.residual).unwrap_or_else(|e| match e {
+        Error::NotConverged { residual, .. } => residual,
+        e => panic!("{e}"),
+    })).collect();
+    for k in 1..4 {
+        if res[k] > 1e-14 {
+            assert!(res[k] <= 10.0 * res[k - 1] * res[k - 1], "residuals {res:?}");
+        }
+    }
+    assert!(res[4] < 1e-13, "{res:?}");
+}
+
+#[test]
+fn newton_reports_non_convergence() {
+    let arm = Arm::default();
+    let q = Vector3::new(0.0, 0.15, 0.2);
+    let err = arm.closure_newton(&q, &Vector4::new(1.0, 2.0, 3.0, 1.0), 1e-14, 1).unwrap_err();
+    assert!(matches!(err, Error::NotConverged { iterations: 1, .. }), "{err}");
+    assert!(matches!(arm.closure_newton(&q, &Vector4::new(f64::NAN, 0.0, 0.0, 0.0), 1e-14, 5), Err(Error::NonFinite { name: "z0", .. })));
+}
+
+#[test]
+fn rates_match_finite_differences_of_the_closure() {
+    let arm = Arm::default();
+    let mut rng = Rng::new(2);
+    for _ in 0..300 {
+        let q0 = random_q(&arm, &mut rng, 0.1);
+        let qd = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+        let qdd = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+        let path = |t: f64| q0 + qd * t + qdd * (t * t / 2.0);
+        let z = |t: f64| arm.closure(&path(t)).unwrap().z;
+        let zd_fd = crate::common::deriv(z, 1e-4);
+        let zdd_fd = crate::common::deriv2(z, 2e-3);
+        let cl = arm.closure(&q0).unwrap();
+        let zd = cl.z_velocity(&qd).unwrap();
+        let zdd = cl.z_acceleration(&qd, &qdd).unwrap();
+        assert!((zd - zd_fd).amax() <= 1e-9 * zd.amax().max(0.1), "{zd} vs {zd_fd}");
+        assert!((zdd - zdd_fd).amax() <= 1e-7 * zdd.amax().max(0.1), "{zdd} vs {zdd_fd}");
+        // The general route: ż = −Φz⁻¹Φq q̇, z̈ = −Φz⁻¹(Φq q̈ + Φ̇s ṡ).
+        let s = cl.s();
+        let phi = arm.phi_s(&s);
+        let phi_z = phi.fixed_view::<4, 4>(0, 3).into_owned();
+        let phi_q = phi.fixed_view::<4, 3>(0, 0).into_owned();
+        let lu = phi_z.lu();
+        let zd_gen = -lu.solve(&(phi_q * qd)).unwrap();
+        let sd = hydroarm::s_from(&qd, &zd_gen);
+        let zdd_gen = -lu.solve(&(phi_q * qdd + arm.phi_s_dot_sd(&s, &sd))).unwrap();
+        assert!((zd - zd_gen).amax() <= 1e-12 * zd.amax().max(1.0));
+        assert!((zdd - zdd_gen).amax() <= 1e-11 * zdd.amax().max(1.0), "{zdd} vs {zdd_gen}");
+        // Φs ṡ = 0 for ṡ = R q̇.
+        let r = cl.r_matrix().unwrap();
+        assert!((phi * (r * qd)).amax() <= 1e-14);
+    }
+}
+
+#[test]
+fn phi_s_is_the_jacobian_of_the_residual() {
+    let arm = Arm::default();
+    let mut rng = Rng::new(6);
+    for _ in 0..50 {
+        let s = hydroarm::Vector7::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+        let phi = arm.phi_s(&s);
+        let h = 1e-6;
+        for k in 0..7 {
+            let e = hydroarm::Vector7::from_fn(|i, _| if i == k { h } else { 0.0 });
+            let col = (arm.residual(&(s + e)) - arm.residual(&(s - e))) / (2.0 * h);
+            assert!((col - phi.column(k)).amax() < 1e-9);
+        }
+        // Φ̇s ṡ = d/dt(Φs) ṡ along s + ṡ t.
+        let sd = hydroarm::Vector7::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+        let dphi = (arm.phi_s(&(s + sd * h)) - arm.phi_s(&(s - sd * h))) / (2.0 * h);
+        assert!((dphi * sd - arm.phi_s_dot_sd(&s, &sd)).amax() < 1e-8);
+    }
+}
+
+#[test]
+fn ee_velocity_jacobian_and_its_rate_match_finite_differences() {
+    let arm = Arm::default();
+    let mut rng = Rng::new(10);
+    for _ in 0..300 {
+        let q0 = random_q(&arm, &mut rng, 0.1);
+        let qd = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+        use crate::common::deriv;
+        let j = arm.ee_jacobian(&q0).unwrap();
+        for k in 0..3 {
+            let e = Vector3::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+            let col = deriv(|t| arm.ee_position(&(q0 + e * t)).unwrap(), 1e-5);
+            assert!((col - j.column(k)).amax() <= 1e-9 * j.amax(), "column {k}: {col} vs {}", j.column(k));
+        }
+        let ed = arm.ee_velocity(&q0, &qd).unwrap();
+        let ed_fd = deriv(|t| arm.ee_position(&(q0 + qd * t)).unwrap(), 1e-4);
+        assert!((ed - j * qd).amax() <= 1e-15 * ed.amax().max(1.0));
+        assert!((ed - ed_fd).amax() <= 1e-9 * ed.amax().max(0.1));
+        let jd = arm.ee_jacobian_dot(&q0, &qd).unwrap();
+        let jd_fd = deriv(|t| arm.ee_jacobian(&(q0 + qd * t)).unwrap(), 1e-4);
+        assert!((jd - jd_fd).amax() <= 1e-8 * jd.amax().max(1e-3), "{jd} vs {jd_fd}");
+        let edd = arm.ee_acceleration(&q0, &qd, &Vector3::zeros()).unwrap();
+        let edd_fd = crate::common::deriv2(|t| arm.ee_position(&(q0 + qd * t)).unwrap(), 2e-3);
+        assert!((edd - edd_fd).amax() <= 1e-7 * edd.amax().max(0.1), "{edd} vs {edd_fd}");
+    }
+}
+
+#[test]
+fn pose_is_papers_eq_1() {
+    let arm = Arm::default();
+    let mut rng = Rng::new(12);
+    for _ in 0..100 {
+        let q = random_q(&arm, &mut rng, 0.0);
+        let z = arm.closure(&q).unwrap().z;
+        let (t1, t2, t5) = (q[0], z[0], z[2]);
+        let p = arm.params();
+        let h = arm.pose(&q).unwrap();
+        // Translation column as the paper prints it in eq. (1).
+        let k = p.l5 * t2.sin() * t5.sin() - p.l5 * t5.cos() * t2.cos() - p.l2 * t2.cos();
+        let tx = -t1.cos() * k;
+        let ty = -t1.sin() * k;
+        let tz = p.l5 * t2.sin() * t5.cos() + p.l5 * t2.cos() * t5.sin() + p.l2 * t2.sin() + p.l1;
+        assert!((h[(0, 3)] - tx).abs() < 1e-14 && (h[(1, 3)] - ty).abs() < 1e-14 && (h[(2, 3)] - tz).abs() < 1e-14);
+        let rot = h.fixed_view::<3, 3>(0, 0).into_owned();
+        assert!((rot.transpose() * rot - hydroarm::Matrix3::identity()).amax() < 1e-14);
+        assert!((rot.determinant() - 1.0).abs() < 1e-14);
+        let pts = arm.points(&q).unwrap();
+        assert!((pts.e - h.fixed_view::<3, 1>(0, 3)).amax() < 1e-15);
+        // Named points keep their distances (rigid links, cylinder lengths).
+        assert!(((pts.c - pts.a).norm() - (p.l3 + q[1])).abs() < 1e-12);
+        assert!(((pts.g - pts.h).norm() - (p.l6 + q[2])).abs() < 1e-12);
+        assert!(((pts.b - pts.a).norm() - p.l11).abs() < 1e-12);
+        assert!(((pts.f - pts.b).norm() - p.l2).abs() < 1e-12);
+        assert!(((pts.e - pts.f).norm() - p.l5).abs() < 1e-12);
+        assert!(((pts.g - pts.f).norm() - p.l51).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn closure_errors_name_the_loop_and_the_range() {
+    let arm = Arm::default();
+    let err = arm.closure(&Vector3::new(0.0, 0.31, 0.1)).unwrap_err();
+    match &err {
+        Error::OutOfAssembly { lp: Loop::One, value, min, max, .. } => {
+            assert_eq!(*value, 0.31);
+            assert!((min + 0.3).abs() < 1e-15 && (max - 0.3).abs() < 1e-15);
+        }
+        e => panic!("{e}"),
+    }
+    assert!(err.to_string().contains("loop 1") && err.to_string().contains("0.31"), "{err}");
+    let err = arm.closure(&Vector3::new(0.0, 0.1, 0.9)).unwrap_err();
+    assert!(matches!(err, Error::OutOfAssembly { lp: Loop::Two, .. }), "{err}");
+    assert!(err.to_string().contains("[0, 0.8"), "{err}");
+    let err = arm.closure(&Vector3::new(0.0, 0.1, -0.01)).unwrap_err();
+    assert!(matches!(err, Error::OutOfAssembly { lp: Loop::Two, .. }), "{err}");
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for k in 0..3 {
+            let mut q = Vector3::new(0.0, 0.1, 0.1);
+            q[k] = bad;
+            assert!(matches!(arm.closure(&q), Err(Error::NonFinite { name: "q", index, .. }) if index == k));
+        }
+    }
+}
+
+#[test]
+fn dead_points_are_flagged_at_position_level_and_refused_for_rates() {
+    let arm = Arm::default();
+    // Loop 1 stretched straight at d4 = 0.3; loop 2 folded at d7 = 0.
+    for (q, lp) in [(Vector3::new(0.0, 0.3, 0.2), Loop::One), (Vector3::new(0.0, 0.1, 0.0), Loop::Two)] {
+        let cl = arm.closure(&q).unwrap();
+        assert_eq!(cl.dead_point, Some(lp));
+        assert!(arm.residual(&cl.s()).amax() < 1e-12);
+        assert!(arm.ee_position(&q).unwrap().iter().all(|x| x.is_finite()));
+        let err = cl.z_velocity(&Vector3::new(0.0, 0.01, 0.01)).unwrap_err();
+        assert!(matches!(err, Error::DeadPoint { lp: l, .. } if l == lp), "{err}");
+        assert!(err.to_string().contains("dead point"), "{err}");
+        assert!(cl.r_matrix().is_err() && arm.ee_jacobian(&q).is_err());
+    }
+    // Just inside the margin, and just outside it.
+    let margin = arm.params().dead_point_margin;
+    let mut lo = 0.29;
+    let mut hi = 0.3;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if arm.closure(&Vector3::new(0.0, mid, 0.2)).unwrap().sin_mu[0].abs() > margin { lo = mid } else { hi = mid }
+    }
+    assert!(arm.closure(&Vector3::new(0.0, lo, 0.2)).unwrap().dead_point.is_none());
+    assert_eq!(arm.closure(&Vector3::new(0.0, hi + 1e-12, 0.2)).unwrap().dead_point, Some(Loop::One));
+    println!("loop 1 reaches |sin mu1| = {margin} at d4 = {lo:.12}");
+}
+
+#[test]
+fn parameters_validate_and_round_trip_through_files() {
+    let p = Params::default();
+    p.validate().unwrap();
+    let dir = std::env::temp_dir().join(format!("hydroarm-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let changed = Params { l11: 0.32, l10: 0.38, m3: 0.0, g: 9.80665, loop2_mode: AssemblyMode::Flipped, ..p };
+    for ext in ["toml", "json"] {
+        let path = dir.join(format!("arm.{ext}"));
+        changed.save(&path).unwrap();
+        assert_eq!(Params::load(&path).unwrap(), changed);
+    }
+    // A partial file fills in the paper's values.
+    assert_eq!(Params::from_toml_str("m3 = 0.0\n").unwrap(), Params { m3: 0.0, ..Params::default() });
+    assert_eq!(Params::from_json_str("{\"g\": 1.62}").unwrap(), Params { g: 1.62, ..Params::default() });
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn each_kind_of_bad_parameter_is_named() {
+    let d = Params::default;
+    let cases: Vec<(Params, &str)> = vec![
+        (Params { l22: 0.0, ..d() }, "l22"),
+        (Params { l5: -1.2, ..d() }, "l5"),
+        (Params { m4: -10.0, ..d() }, "m4"),
+        (Params { g: -9.81, ..d() }, "g"),
+        (Params { l51: f64::NAN, ..d() }, "l51"),
+        (Params { m2: f64::INFINITY, ..d() }, "m2"),
+        (Params { l11: 0.32, ..d() }, "l10 + l11 = l1"),
+        (Params { l23: 0.25, ..d() }, "l23 + l21 = l2"),
+        (Params { d4_min: 0.3, d4_max: 0.2, ..d() }, "d4_min < d4_max"),
+        (Params { theta1_min: 1.0, theta1_max: -1.0, ..d() }, "theta1_min < theta1_max"),
+        (Params { dead_point_margin: 0.0, ..d() }, "dead_point_margin"),
+        (Params { dead_point_margin: 1.5, ..d() }, "dead_point_margin"),
+        (Params { m2: 0.0, m5: 0.0, ..d() }, "m2 + m5"),
+    ];
+    for (p, name) in cases {
+        let err = p.validate().unwrap_err();
+        assert!(err.to_string().contains(name), "{name}: {err}");
+        // (compared as text: a NaN value never equals itself)
+        assert_eq!(Arm::new(p).unwrap_err().to_string(), err.to_string());
+    }
+}
+
+#[test]
+fn malformed_parameter_files_are_errors() {
+    for (text, needle) in [("l1 = \"tall\"", "TOML"), ("l1 = 0.7\nbogus = 1", "bogus"), ("l1 = ", "TOML")] {
+        let err = Params::from_toml_str(text).unwrap_err();
+        assert!(matches!(err, Error::ParameterFile(_)) && err.to_string().contains(needle), "{err}");
+    }
+    for text in ["{", "{\"l1\": \"x\"}", "{\"lll\": 1}", "[true]"] {
+        assert!(matches!(Params::from_json_str(text), Err(Error::ParameterFile(_))), "{text}");
+    }
+    // Parsed but invalid: the validation error, not a parse error.
+    assert!(matches!(Params::from_toml_str("l22 = -0.4"), Err(Error::InvalidParameter { name: "l22", .. })));
+    let err = Params::load("no/such/file.toml").unwrap_err();
+    assert!(err.to_string().contains("no/such/file.toml"), "{err}");
+    let err = Params::load("arm.yaml").unwrap_err();
+    assert!(err.to_string().contains(".toml or .json"), "{err}");
+}

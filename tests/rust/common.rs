@@ -48,3 +48,23 @@ pub fn random_q(arm: &Arm, rng: &mut Rng, margin_sin: f64) -> Vector3 {
 pub fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * 1f64.max(x.abs()).max(y.abs()))
 }
+
+/// d/dt f(t) at t = 0 by central differences with one Richardson step
+/// (error O(h⁴)), for vector-valued f.
+pub fn deriv<const R: usize, const C: usize>(
+    f: impl Fn(f64) -> nalgebra::SMatrix<f64, R, C>,
+    h: f64,
+) -> nalgebra::SMatrix<f64, R, C> {
+    let c = |h: f64| (f(h) - f(-h)) / (2.0 * h);
+    (c(h / 2.0) * 4.0 - c(h)) / 3.0
+}
+
+/// d²/dt² f(t) at t = 0 by second differences with one Richardson step.
+pub fn deriv2<const R: usize, const C: usize>(
+    f: impl Fn(f64) -> nalgebra::SMatrix<f64, R, C>,
+    h: f64,
+) -> nalgebra::SMatrix<f64, R, C> {
+    let f0 = f(0.0);
+    let c = |h: f64| (f(h) - f0 * 2.0 + f(-h)) / (h * h);
+    (c(h / 2.0) * 4.0 - c(h)) / 3.0
+}

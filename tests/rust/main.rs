@@ -1,3 +1,5 @@
 //! Integration tests of hydroarm-core, one module per idea.
 mod common;
+mod reference;
 mod closure;
+mod dynamics;

@@ -1,1 +1,63 @@
+//! The real-time paths never touch the heap: a counting global allocator
+//! sees zero allocations across many calls, the failing ones included.
+//! (One test in this binary, so no other test thread allocates meanwhile.)
+use hydroarm::{Arm, Vector3};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn hot_paths_do_not_allocate() {
+    let arm = Arm::default();
+    let states: Vec<(Vector3, Vector3, Vector3)> = (0..200)
+        .map(|k| {
+            let t = k as f64 * 0.05;
+            let (q, qd, _) = hydroarm::paper::fk_inputs(t);
+            (q, qd, Vector3::new(0.1 * t.sin(), 0.01, -0.02))
+        })
+        .collect();
+    let bad = [Vector3::new(0.0, 0.3, 0.2), Vector3::new(0.0, 0.5, 0.1), Vector3::new(f64::NAN, 0.1, 0.1)];
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut sink = 0.0;
+    for (q, qd, qdd) in &states {
+        let cl = arm.closure(q).unwrap();
+        sink += cl.z_velocity(qd).unwrap()[0] + cl.z_acceleration(qd, qdd).unwrap()[0];
+        sink += arm.ee_position(q).unwrap()[0] + arm.ee_velocity(q, qd).unwrap()[0];
+        sink += arm.ee_jacobian_dot(q, qd).unwrap()[0];
+        let tau = arm.inverse_dynamics(q, qd, qdd).unwrap();
+        sink += arm.forward_dynamics(q, qd, &tau).unwrap()[0];
+        sink += arm.constraint_forces(q, qd, qdd).unwrap()[0];
+        sink += arm.pin_forces(q, qd, qdd).unwrap().c[0];
+        sink += arm.mass_matrix(q).unwrap()[0];
+        sink += arm.energy(q, qd).unwrap().total;
+        sink += arm.projected(q, qd).unwrap().mass[0];
+    }
+    for q in &bad {
+        let z = Vector3::zeros();
+        sink += arm.inverse_dynamics(q, &z, &z).map(|t| t[0]).unwrap_or(1.0);
+        sink += arm.forward_dynamics(q, &z, &z).map(|t| t[0]).unwrap_or(1.0);
+        sink += arm.closure(q).map(|c| c.z[0]).unwrap_or(1.0);
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(sink.is_finite());
+    assert_eq!(after - before, 0, "{} heap allocations in the real-time paths", after - before);
+}

@@ -88,16 +88,7 @@ impl Closure {
     fn check_dead_point(&self) -> Result<()> {
         match self.dead_point {
             None => Ok(()),
-            Some(lp) => {
-                let i = (lp.number() - 1) as usize;
-                Err(Error::DeadPoint {
-                    lp,
-                    sin_mu_abs: self.sin_mu[i].abs(),
-                    margin: self.margin,
-                    stroke: lp.stroke_name(),
-                    stroke_value: self.q[i + 1],
-                })
-            }
+            Some(lp) => Err(dead_point_error(lp, &self.tri, self.margin, &self.q)),
         }
     }
 
@@ -161,6 +152,35 @@ impl Closure {
     }
 }
 
+/// The first loop whose |sin μ| is below `margin`.
+#[inline]
+pub(crate) fn dead_point_of(tri: &[Triangle; 2], margin: f64) -> Option<Loop> {
+    if tri[0].sin_mu.abs() < margin {
+        Some(Loop::One)
+    } else if tri[1].sin_mu.abs() < margin {
+        Some(Loop::Two)
+    } else {
+        None
+    }
+}
+
+/// The [`Error::DeadPoint`] for loop `lp` at q.
+#[inline]
+pub(crate) fn dead_point_error(lp: Loop, tri: &[Triangle; 2], margin: f64, q: &Vector3) -> Error {
+    let i = (lp.number() - 1) as usize;
+    Error::DeadPoint { lp, sin_mu_abs: tri[i].sin_mu.abs(), margin, stroke: lp.stroke_name(), stroke_value: q[i + 1] }
+}
+
+/// |sin| of the angle between sides a and b of a triangle whose third side
+/// is L, i.e. √(1 − x²) for the cosine-law ratio x, written as Heron's
+/// product so that it keeps full relative precision near a dead point
+/// (x → ±1), where 1 − x² would cancel.
+#[inline]
+fn heron(a: f64, b: f64, len: f64) -> f64 {
+    let prod = (a + b - len) * (a + b + len) * (len - a + b) * (len + a - b);
+    prod.max(0.0).sqrt() / (2.0 * a * b)
+}
+
 /// Closes one triangle in closed form. `x` is the cosine-law ratio that
 /// fixes the link angle a: sin a for loop 1, cos a for loop 2.
 #[inline]
@@ -187,6 +207,24 @@ impl Arm {
 
     /// As [`Arm::closure`], in the given assembly modes.
     pub fn closure_in_modes(&self, q: &Vector3, mode1: AssemblyMode, mode2: AssemblyMode) -> Result<Closure> {
+        let tri = self.triangles(q, mode1, mode2)?;
+        let [t1, t2] = tri;
+        let margin = self.p.dead_point_margin;
+        let dead_point = dead_point_of(&tri, margin);
+        Ok(Closure {
+            q: *q,
+            z: Vector4::new(t1.sa.atan2(t1.ca), t1.sc.atan2(t1.cc), t2.sa.atan2(t2.ca), t2.sc.atan2(t2.cc)),
+            mu: Vector2::new(t1.sin_mu.atan2(t1.cos_mu), t2.sin_mu.atan2(t2.cos_mu)),
+            sin_mu: Vector2::new(t1.sin_mu, t2.sin_mu),
+            dead_point,
+            margin,
+            tri,
+        })
+    }
+
+    /// The two closed triangles at q, without the angles themselves (no
+    /// atan2: the dynamics needs only sines and cosines).
+    pub(crate) fn triangles(&self, q: &Vector3, mode1: AssemblyMode, mode2: AssemblyMode) -> Result<[Triangle; 2]> {
         check_finite("q", q.as_slice())?;
         let p = &self.p;
         let (d4, d7) = (q[1], q[2]);
@@ -194,24 +232,22 @@ impl Arm {
         // Loop 1: |C − A|² = L1² = l11² + l22² + 2 l11 l22 sin θ2.
         let l1c = p.l3 + d4;
         let dom1 = self.assembly_domain(Loop::One);
-        let s2 = if l1c > 0.0 {
-            close_loop(Loop::One, (l1c * l1c - p.l11 * p.l11 - p.l22 * p.l22) / (2.0 * p.l11 * p.l22), d4, dom1)?
-        } else {
+        if !(l1c > 0.0) {
             return Err(Error::OutOfAssembly { lp: Loop::One, stroke: "d4", value: d4, min: dom1.0, max: dom1.1 });
-        };
-        let c2 = mode1.sign() * (1.0 - s2 * s2).max(0.0).sqrt();
+        }
+        let s2 = close_loop(Loop::One, (l1c * l1c - p.l11 * p.l11 - p.l22 * p.l22) / (2.0 * p.l11 * p.l22), d4, dom1)?;
+        let c2 = mode1.sign() * heron(p.l11, p.l22, l1c);
         let c3 = p.l22 * c2 / l1c;
         let s3 = (p.l22 * s2 + p.l11) / l1c;
 
         // Loop 2: |G − H|² = L2² = l21² + l51² + 2 l21 l51 cos θ5.
         let l2c = p.l6 + d7;
         let dom2 = self.assembly_domain(Loop::Two);
-        let c5 = if l2c > 0.0 {
-            close_loop(Loop::Two, (l2c * l2c - p.l51 * p.l51 - p.l21 * p.l21) / (2.0 * p.l51 * p.l21), d7, dom2)?
-        } else {
+        if !(l2c > 0.0) {
             return Err(Error::OutOfAssembly { lp: Loop::Two, stroke: "d7", value: d7, min: dom2.0, max: dom2.1 });
-        };
-        let s5 = mode2.sign() * (1.0 - c5 * c5).max(0.0).sqrt();
+        }
+        let c5 = close_loop(Loop::Two, (l2c * l2c - p.l51 * p.l51 - p.l21 * p.l21) / (2.0 * p.l51 * p.l21), d7, dom2)?;
+        let s5 = mode2.sign() * heron(p.l51, p.l21, l2c);
         let c6 = (p.l51 * c5 + p.l21) / l2c;
         let s6 = p.l51 * s5 / l2c;
 
@@ -225,25 +261,7 @@ impl Arm {
             sin_mu: sa * cc - ca * sc,
             cos_mu: ca * cc + sa * sc,
         };
-        let t1 = tri(p.l22, l1c, c2, s2, c3, s3);
-        let t2 = tri(p.l51, l2c, c5, s5, c6, s6);
-        let margin = p.dead_point_margin;
-        let dead_point = if t1.sin_mu.abs() < margin {
-            Some(Loop::One)
-        } else if t2.sin_mu.abs() < margin {
-            Some(Loop::Two)
-        } else {
-            None
-        };
-        Ok(Closure {
-            q: *q,
-            z: Vector4::new(s2.atan2(c2), s3.atan2(c3), s5.atan2(c5), s6.atan2(c6)),
-            mu: Vector2::new(t1.sin_mu.atan2(t1.cos_mu), t2.sin_mu.atan2(t2.cos_mu)),
-            sin_mu: Vector2::new(t1.sin_mu, t2.sin_mu),
-            dead_point,
-            margin,
-            tri: [t1, t2],
-        })
+        Ok([tri(p.l22, l1c, c2, s2, c3, s3), tri(p.l51, l2c, c5, s5, c6, s6)])
     }
 
     /// The constraint residual f(s) of paper eqs. (4) and (6) (m).

@@ -13,16 +13,21 @@
 #![deny(missing_docs)]
 
 mod arm;
+mod bodies;
 pub mod closure;
+pub mod dynamics;
 mod error;
 pub mod kinematics;
+pub mod model;
 pub mod params;
 pub mod paper;
 
 pub use arm::Arm;
 pub use closure::{s_from, Closure, NewtonSolve};
 pub use error::{Error, Loop, Result, Unreachable};
+pub use dynamics::{Energy, PinForces};
 pub use kinematics::Points;
+pub use model::Projected;
 pub use params::{AssemblyMode, Params};
 
 pub use nalgebra;

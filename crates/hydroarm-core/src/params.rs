@@ -305,9 +305,10 @@ impl Params {
     /// Loads a `.toml` or `.json` file (by extension) and validates it.
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
+        let format = Format::of(path)?;
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))?;
-        match Format::of(path)? {
+        match format {
             Format::Toml => Self::from_toml_str(&text),
             Format::Json => Self::from_json_str(&text),
         }
