@@ -14,6 +14,7 @@
 
 mod arm;
 pub mod closure;
+pub mod integrate;
 mod error;
 pub mod kinematics;
 pub mod params;

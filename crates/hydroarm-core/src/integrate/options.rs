@@ -1,0 +1,150 @@
+//! Options of the integrator, with scipy's `solve_ivp` defaults.
+
+use crate::error::{Error, Result};
+use nalgebra::SVector;
+
+/// Absolute tolerance: one value for every component, or one per component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Atol<const N: usize> {
+    /// The same absolute tolerance for every component.
+    Scalar(f64),
+    /// One absolute tolerance per component (units of that component).
+    PerComponent(SVector<f64, N>),
+}
+
+impl<const N: usize> Atol<N> {
+    /// The tolerance as a vector.
+    pub fn to_vector(&self) -> SVector<f64, N> {
+        match *self {
+            Atol::Scalar(a) => SVector::repeat(a),
+            Atol::PerComponent(v) => v,
+        }
+    }
+}
+
+/// Options of the Dormand–Prince 5(4) integrator.
+///
+/// The error test of a step (HNW I, §II.4, eq. (4.11)) is
+/// ‖err‖ = sqrt(Σ_i (err_i / sc_i)² / N) < 1 with
+/// sc_i = atol_i + max(|y_i|, |y_new,i|)·rtol; the next step size is
+/// h·min(max_factor, max(min_factor, safety·‖err‖^(−1/5))) (never larger
+/// than h right after a rejection). The defaults are scipy's `solve_ivp`
+/// defaults (rtol = 1e-3, atol = 1e-6, safety 0.9, factors 0.2–10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options<const N: usize> {
+    /// Relative tolerance, in [0, 1]. Default 1e-3.
+    pub rtol: f64,
+    /// Absolute tolerance, ≥ 0 (> 0 for a component where rtol = 0).
+    /// Default 1e-6 for every component.
+    pub atol: Atol<N>,
+    /// First step size (> 0), or `None` to choose it automatically by
+    /// Hairer's algorithm (HNW I, §II.4, "Starting step size"; scipy's
+    /// `select_initial_step`). Default `None`.
+    pub first_step: Option<f64>,
+    /// Largest step size allowed (> 0, may be infinite). Default ∞.
+    pub max_step: f64,
+    /// Smallest step size allowed (≥ 0): an adaptive step that would have to
+    /// be smaller ends the solve with a step-underflow status. The step is
+    /// never allowed below 10 ulp of t either. Default 0.
+    pub min_step: f64,
+    /// Largest number of accepted steps per run (≥ 1). Default 100 000
+    /// (as Hairer's DOPRI5).
+    pub max_steps: usize,
+    /// Safety factor of the step-size controller, in (0, 1). Default 0.9.
+    pub safety: f64,
+    /// Smallest factor by which one step may shrink the step size, in
+    /// (0, 1). Default 0.2.
+    pub min_factor: f64,
+    /// Largest factor by which one step may grow the step size, > 1.
+    /// Default 10.
+    pub max_factor: f64,
+    /// `Some(h)`: fixed-step mode, every step exactly h (> 0) except a last
+    /// shorter one to the end; no error control, no rejections. For
+    /// convergence studies. Default `None`.
+    pub fixed_step: Option<f64>,
+    /// Events are located to this absolute tolerance in t (> 0, s). The
+    /// tolerance is never below 4 ulp of t. Default 1e-12.
+    pub event_tol: f64,
+}
+
+impl<const N: usize> Default for Options<N> {
+    fn default() -> Self {
+        Options {
+            rtol: 1e-3,
+            atol: Atol::Scalar(1e-6),
+            first_step: None,
+            max_step: f64::INFINITY,
+            min_step: 0.0,
+            max_steps: 100_000,
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 10.0,
+            fixed_step: None,
+            event_tol: 1e-12,
+        }
+    }
+}
+
+impl<const N: usize> Options<N> {
+    /// Default options with the given tolerances (rtol, scalar atol).
+    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
+        Options { rtol, atol: Atol::Scalar(atol), ..Self::default() }
+    }
+
+    /// Default options in fixed-step mode with step `h`.
+    pub fn fixed(h: f64) -> Self {
+        Options { fixed_step: Some(h), ..Self::default() }
+    }
+
+    /// Checks every option; the error names the first bad one and its value.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, value: f64, requirement: &'static str| Err(Error::InvalidOption { name, value, requirement });
+        if !(self.rtol >= 0.0 && self.rtol <= 1.0) {
+            return bad("rtol", self.rtol, "must be in [0, 1]");
+        }
+        let atol = self.atol.to_vector();
+        for &a in atol.iter() {
+            if !(a >= 0.0 && a.is_finite()) {
+                return bad("atol", a, "must be finite and >= 0");
+            }
+            if a == 0.0 && self.rtol == 0.0 {
+                return bad("atol", a, "must be > 0 where rtol = 0 (the error scale would be 0)");
+            }
+        }
+        if let Some(h) = self.first_step {
+            if !(h > 0.0 && h.is_finite()) {
+                return bad("first_step", h, "must be finite and > 0");
+            }
+        }
+        if !(self.max_step > 0.0) {
+            return bad("max_step", self.max_step, "must be > 0 (infinity allowed)");
+        }
+        if !(self.min_step >= 0.0 && self.min_step.is_finite()) {
+            return bad("min_step", self.min_step, "must be finite and >= 0");
+        }
+        if self.min_step > self.max_step {
+            return bad("min_step", self.min_step, "must not exceed max_step");
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0, "must be >= 1");
+        }
+        if !(self.safety > 0.0 && self.safety < 1.0) {
+            return bad("safety", self.safety, "must be in (0, 1)");
+        }
+        if !(self.min_factor > 0.0 && self.min_factor < 1.0) {
+            return bad("min_factor", self.min_factor, "must be in (0, 1)");
+        }
+        if !(self.max_factor > 1.0 && self.max_factor.is_finite()) {
+            return bad("max_factor", self.max_factor, "must be finite and > 1");
+        }
+        if let Some(h) = self.fixed_step {
+            if !(h > 0.0 && h.is_finite()) {
+                return bad("fixed_step", h, "must be finite and > 0");
+            }
+        }
+        if !(self.event_tol > 0.0 && self.event_tol.is_finite()) {
+            return bad("event_tol", self.event_tol, "must be finite and > 0");
+        }
+        Ok(())
+    }
+}
