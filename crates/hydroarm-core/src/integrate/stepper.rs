@@ -104,7 +104,7 @@ fn rms_scaled<const N: usize>(v: &SVector<f64, N>, scale: &SVector<f64, N>) -> f
         let r = v[i] / scale[i];
         acc += r * r;
     }
-    (acc / N as f64).sqrt()
+    acc.sqrt() / (N as f64).sqrt()
 }
 
 /// Distance from |t| to the next larger double (one ulp of t).
@@ -504,24 +504,24 @@ impl<const N: usize> Dopri5<N> {
     where
         F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
     {
+        // Sums are formed as y + h·(Σ a_j k_j), the order scipy uses, so
+        // that both take the same steps to rounding.
         self.kt[0] = self.f;
         for s in 1..6 {
-            let mut ys = self.y;
+            let mut dy = SVector::<f64, N>::zeros();
             for (j, &a) in A[s].iter().enumerate().take(s) {
-                if a != 0.0 {
-                    ys.axpy(h * a, &self.kt[j], 1.0);
-                }
+                dy.axpy(a, &self.kt[j], 1.0);
             }
+            let ys = self.y + dy * h;
             // The stage at c = 1 sits exactly at t_new.
             let ts = if C[s] == 1.0 { t_new } else { self.t + C[s] * h };
             self.kt[s] = self.eval(rhs, ts, &ys)?;
         }
-        let mut y_new = self.y;
+        let mut dy = SVector::<f64, N>::zeros();
         for (j, &b) in B.iter().enumerate() {
-            if b != 0.0 {
-                y_new.axpy(h * b, &self.kt[j], 1.0);
-            }
+            dy.axpy(b, &self.kt[j], 1.0);
         }
+        let y_new = self.y + dy * h;
         if let Some(index) = first_non_finite(&y_new) {
             return Err(TrialFail::NonFinite { t: t_new, index });
         }
@@ -531,10 +531,9 @@ impl<const N: usize> Dopri5<N> {
         }
         let mut err = SVector::<f64, N>::zeros();
         for (j, &e) in E.iter().enumerate() {
-            if e != 0.0 {
-                err.axpy(h * e, &self.kt[j], 1.0);
-            }
+            err.axpy(e, &self.kt[j], 1.0);
         }
+        err *= h;
         let scale = self.atol + self.y.abs().sup(&y_new.abs()) * self.rtol;
         Ok((y_new, rms_scaled(&err, &scale)))
     }
