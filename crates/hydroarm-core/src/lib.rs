@@ -52,3 +52,8 @@ pub type Matrix4x7 = nalgebra::SMatrix<f64, 4, 7>;
 pub type Matrix7x3 = nalgebra::SMatrix<f64, 7, 3>;
 /// 7×7 matrix of f64 (M(s)).
 pub type Matrix7 = nalgebra::SMatrix<f64, 7, 7>;
+
+/// The README's Rust example, compiled and run as a doc test.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
