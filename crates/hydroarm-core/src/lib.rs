@@ -15,6 +15,7 @@
 mod arm;
 pub mod closure;
 mod error;
+pub mod ik;
 pub mod kinematics;
 pub mod params;
 pub mod paper;
@@ -22,6 +23,7 @@ pub mod paper;
 pub use arm::Arm;
 pub use closure::{s_from, Closure, NewtonSolve};
 pub use error::{Error, Loop, Result, Unreachable};
+pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Reach};
 pub use kinematics::Points;
 pub use params::{AssemblyMode, Params};
 
