@@ -1,3 +1,4 @@
 //! Integration tests of hydroarm-core, one module per idea.
 mod common;
 mod closure;
+mod ik;
