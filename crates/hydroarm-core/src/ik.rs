@@ -50,11 +50,14 @@
 //! and is undefined at xE = 0; it cannot tell E in front of the slew axis
 //! from E behind it. On the paper's own path ρE < 0 and θ1 = πt/18 passes
 //! π/2 at t = 9 s (MODEL.md §6): from there on the formula returns θ1 − π,
-//! which with the paper's positive root for ρE is a different pose (it needs
-//! d4 < 0 there). Its eq. (9) also fixes sin θ5 = +√(1 − C²) (p > 0, so it
-//! knows only the reference mode of loop 2) and leaves the ± of sin θ2
-//! unchosen; that ± is exactly the front/behind choice above. Here both
-//! sides are solved with atan2, and the limits and assembly modes choose.
+//! which with ρE > 0 is a different pose of the arm (one that needs
+//! d4 ≈ 0.05 < d4_min at t = 10 s). Its eq. (9) has the right magnitude
+//! (yE²/B² = xE² + yE² = ρE², so cos θ5 is the two-link cosine law) but is
+//! 0/0 wherever yE = 0 (t = 0 on the paper's path), fixes
+//! sin θ5 = +√(1 − C²) (p > 0: only the reference mode of loop 2) and
+//! leaves the ± of sin θ2 unchosen; that ± is exactly the front/behind
+//! choice above. Here both sides are solved with atan2, and the limits and
+//! assembly modes choose.
 //!
 //! [`Params::loop1_mode`]: crate::Params::loop1_mode
 //! [`Params::loop2_mode`]: crate::Params::loop2_mode
