@@ -36,6 +36,8 @@ fn hot_paths_do_not_allocate() {
         })
         .collect();
     let bad = [Vector3::new(0.0, 0.3, 0.2), Vector3::new(0.0, 0.5, 0.1), Vector3::new(f64::NAN, 0.1, 0.1)];
+    let targets: Vec<Vector3> = (0..=100).map(|k| hydroarm::paper::ik_path(k as f64 * 0.1)).collect();
+    let mut path_out = vec![Vector3::zeros(); targets.len()];
     let before = ALLOCS.load(Ordering::SeqCst);
     let mut sink = 0.0;
     for (q, qd, qdd) in &states {
@@ -51,6 +53,13 @@ fn hot_paths_do_not_allocate() {
         sink += arm.energy(q, qd).unwrap().total;
         sink += arm.projected(q, qd).unwrap().mass[0];
     }
+    for (k, e) in targets.iter().enumerate() {
+        sink += arm.ik(e).unwrap().len() as f64;
+        sink += arm.ik_near(e, &states[k % states.len()].0).map(|s| s.q[0]).unwrap_or(0.0);
+    }
+    arm.ik_path(&targets, None, &mut path_out).unwrap();
+    sink += path_out[50][1];
+    sink += arm.ik(&Vector3::new(10.0, 0.0, 0.0)).map(|s| s.len() as f64).unwrap_or(1.0);
     for q in &bad {
         let z = Vector3::zeros();
         sink += arm.inverse_dynamics(q, &z, &z).map(|t| t[0]).unwrap_or(1.0);
