@@ -1,4 +1,7 @@
 //! Integration tests of hydroarm-core, one module per idea.
 mod common;
+mod reference;
 mod closure;
 mod integrate;
+mod dynamics;
+mod ik;
