@@ -5,3 +5,4 @@ mod closure;
 mod integrate;
 mod dynamics;
 mod ik;
+mod simulate;

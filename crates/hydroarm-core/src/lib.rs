@@ -22,6 +22,7 @@ pub mod ik;
 pub mod kinematics;
 pub mod model;
 pub mod params;
+pub mod simulate;
 pub mod paper;
 
 pub use arm::Arm;

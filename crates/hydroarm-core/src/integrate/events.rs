@@ -10,6 +10,7 @@
 //! sign change that comes and goes within one step is not seen (bound the
 //! step with `max_step` if that matters).
 
+use super::stepper::Dopri5;
 use nalgebra::SVector;
 
 /// Which crossings of an event count.
@@ -36,10 +37,18 @@ impl Direction {
     }
 }
 
+/// What an event watches.
+pub(crate) enum Watch<'a, const N: usize> {
+    /// A user function g(t, y).
+    Function(Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>),
+    /// g = ±(y_index − value).
+    Component { index: usize, value: f64, negate: bool },
+}
+
 /// An event function g(t, y) with its direction filter and whether it ends
 /// the solve.
 pub struct Event<'a, const N: usize> {
-    pub(crate) function: Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>,
+    pub(crate) watch: Watch<'a, N>,
     /// Which crossings count. Default [`Direction::Either`].
     pub direction: Direction,
     /// Whether the first counted crossing ends the solve. Default false.
@@ -49,7 +58,31 @@ pub struct Event<'a, const N: usize> {
 impl<'a, const N: usize> Event<'a, N> {
     /// An event on the sign of `g(t, y)`, non-terminal, either direction.
     pub fn new(g: impl FnMut(f64, &SVector<f64, N>) -> f64 + 'a) -> Self {
-        Event { function: Box::new(g), direction: Direction::Either, terminal: false }
+        Event { watch: Watch::Function(Box::new(g)), direction: Direction::Either, terminal: false }
+    }
+
+    /// The event g = y[index] − value: component `index` of the state
+    /// crossing `value` (rising when y[index] increases through it).
+    ///
+    /// Unlike the same function given to [`Event::new`], it is evaluated
+    /// inside a step as (y_old[index] − value) + Δ(θ), the dense output's
+    /// increment added to the offset, so no digits are lost to cancellation
+    /// near the crossing. That matters for a state that leaves the value
+    /// tangentially (y[index] = value with zero rate, as a body released at
+    /// rest on a limit): the crossing is then located at the start to
+    /// rounding, not where the departure first shows in the digits of y.
+    /// Panics if `index >= N`.
+    pub fn component(index: usize, value: f64) -> Self {
+        assert!(index < N, "Event::component: index {index} out of range for a state of dimension {N}");
+        Event { watch: Watch::Component { index, value, negate: false }, direction: Direction::Either, terminal: false }
+    }
+
+    /// The event g = value − y[index] (the mirror of [`Event::component`]:
+    /// the non-negative side is y[index] ≤ value).
+    /// Panics if `index >= N`.
+    pub fn component_below(index: usize, value: f64) -> Self {
+        assert!(index < N, "Event::component_below: index {index} out of range for a state of dimension {N}");
+        Event { watch: Watch::Component { index, value, negate: true }, direction: Direction::Either, terminal: false }
     }
 
     /// Sets whether the event ends the solve.
@@ -67,7 +100,33 @@ impl<'a, const N: usize> Event<'a, N> {
     /// Evaluates g(t, y).
     #[inline]
     pub fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> f64 {
-        (self.function)(t, y)
+        match &mut self.watch {
+            Watch::Function(f) => f(t, y),
+            Watch::Component { index, value, negate } => {
+                let g = y[*index] - *value;
+                if *negate { -g } else { g }
+            }
+        }
+    }
+
+    /// Evaluates g at θ of the stepper's last step (exact at the ends,
+    /// which are the stored states).
+    pub(crate) fn eval_in_step(&mut self, st: &Dopri5<N>, theta: f64) -> f64 {
+        match &mut self.watch {
+            Watch::Function(f) => f(st.t_theta(theta), &st.dense_theta(theta)),
+            Watch::Component { index, value, negate } => {
+                let (i, v) = (*index, *value);
+                let (y_old, _) = st.step_ends();
+                let g = if theta == 0.0 {
+                    y_old[i] - v
+                } else if theta == 1.0 {
+                    st.y()[i] - v
+                } else {
+                    (y_old[i] - v) + st.dense_increment(i, theta)
+                };
+                if *negate { -g } else { g }
+            }
+        }
     }
 }
 

@@ -314,8 +314,7 @@ where
                 if side(g_old[i]) != side(g_new) {
                     let sign: i8 = if side(g_new) { 1 } else { -1 };
                     if ev.direction.admits(sign) {
-                        let st = &stepper;
-                        let theta = locate(|th| ev.eval(st.t_theta(th), &st.dense_theta(th)), g_old[i], g_new, tol_theta);
+                        let theta = locate(|th| ev.eval_in_step(&stepper, th), g_old[i], g_new, tol_theta);
                         found.push((theta, i, sign));
                     }
                 }
@@ -336,8 +335,12 @@ where
 
             match &t_eval {
                 None => {
-                    out_t.push(t_final);
-                    out_y.push(y_final);
+                    // A terminal event at the start of the step is already
+                    // the last output point.
+                    if out_t.last() != Some(&t_final) {
+                        out_t.push(t_final);
+                        out_y.push(y_final);
+                    }
                 }
                 Some(te) => {
                     while next_eval < te.len() && dir * (t_final - te[next_eval]) >= 0.0 {

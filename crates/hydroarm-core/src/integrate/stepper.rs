@@ -339,6 +339,23 @@ impl<const N: usize> Dopri5<N> {
         y
     }
 
+    /// Component i of the dense output's increment y(θ) − y_old over the
+    /// last step, h Σ_j b_j(θ) k_j[i].
+    #[inline]
+    pub(crate) fn dense_increment(&self, i: usize, theta: f64) -> f64 {
+        let mut acc = 0.0;
+        for (ki, pi) in self.k.iter().zip(P.iter()) {
+            acc += theta * (pi[0] + theta * (pi[1] + theta * (pi[2] + theta * pi[3]))) * ki[i];
+        }
+        self.h_last * acc
+    }
+
+    /// (y_old, y) of the last step.
+    #[inline]
+    pub(crate) fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
+        (&self.y_old, &self.y)
+    }
+
     /// The time at θ of the last step (exact at both ends).
     #[inline]
     pub(crate) fn t_theta(&self, theta: f64) -> f64 {
