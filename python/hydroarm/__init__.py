@@ -339,6 +339,140 @@ class Arm:
         )
 
 
+    # ---- dynamics -----------------------------------------------------
+
+    def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        """Actuator forces ``tau = (tau1 N·m, F4 N, F7 N)`` that give the motion.
+
+        The left side of paper eq. (22), ``M̄ q̈ + C̄ q̇ + Ḡ``.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)``.
+            qd: ``(3,)`` or ``(N, 3)``: ``(rad/s, m/s, m/s)``.
+            qdd: ``(3,)`` or ``(N, 3)``: ``(rad/s², m/s², m/s²)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            ClosureError: a stroke outside its loop's assembly domain.
+            DeadPointError: a loop inside its dead-point margin.
+            InputError: NaN or infinite input, or a wrong shape.
+        """
+        return self._native.inverse_dynamics(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
+        )
+
+    def forward_dynamics(self, q: Any, qd: Any, tau: Any) -> np.ndarray:
+        """Accelerations ``q̈`` (rad/s², m/s², m/s²) under the actuator forces ``tau``.
+
+        Solves ``M̄ q̈ = tau − C̄ q̇ − Ḡ`` (paper eq. (22)).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+            qd: ``(3,)`` or ``(N, 3)``.
+            tau: ``(3,)`` or ``(N, 3)``: ``(tau1 N·m, F4 N, F7 N)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            DeadPointError, ClosureError, InputError: as :meth:`inverse_dynamics`.
+            SolverError: ``M̄`` is not positive definite.
+        """
+        return self._native.forward_dynamics(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(tau, "tau")
+        )
+
+    def constraint_forces(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        """Loop-closure multipliers ``lambda`` (N) of ``M s̈ + C ṡ + g + Φsᵀ λ = τ``.
+
+        ``(lambda1, lambda2)``: loop 1 in the arm plane's (ρ, h) axes;
+        ``(lambda3, lambda4)``: loop 2 in the boom's (along, across) axes.
+        Up to sign, the forces that pins C and G carry (MODEL.md §5).
+
+        Args:
+            q, qd, qdd: ``(3,)`` or ``(N, 3)`` each, as :meth:`inverse_dynamics`.
+
+        Returns:
+            ``(4,)`` or ``(N, 4)``.
+        """
+        return self._native.constraint_forces(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
+        )
+
+    def pin_forces(self, q: Any, qd: Any, qdd: Any) -> Dict[str, np.ndarray]:
+        """Forces (N, world axes) that the cylinders put on pins C and G.
+
+        ``"C"``: the force on the boom at pin C, exerted by cylinder 1;
+        ``"G"``: the force on the arm at pin G, exerted by cylinder 2. The
+        pins carry the opposite forces on the cylinders' rods.
+
+        Args:
+            q, qd, qdd: ``(3,)`` or ``(N, 3)`` each, as :meth:`inverse_dynamics`.
+
+        Returns:
+            dict ``{"C": (3,) or (N, 3), "G": (3,) or (N, 3)}``.
+        """
+        f = self._native.pin_forces(as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd"))
+        return {"C": f[..., 0, :], "G": f[..., 1, :]}
+
+    def mass_matrix(self, q: Any) -> np.ndarray:
+        """Projected mass matrix ``M̄ = Rᵀ M R`` of paper eq. (22), symmetric positive definite.
+
+        Units by entry: kg·m² (theta1 row/column), kg (d4, d7 block).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3, 3)`` or ``(N, 3, 3)``.
+
+        Raises:
+            DeadPointError: a loop inside its dead-point margin.
+        """
+        return self._native.mass_matrix(as_states(q, "q"))
+
+    def coriolis(self, q: Any, qd: Any) -> np.ndarray:
+        """Velocity terms ``C̄ q̇`` of paper eq. (22) (N·m, N, N).
+
+        Args:
+            q, qd: ``(3,)`` or ``(N, 3)`` each.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+        """
+        return self._native.coriolis(as_states(q, "q"), as_states(qd, "qd"))
+
+    def gravity(self, q: Any) -> np.ndarray:
+        """Gravity terms ``Ḡ = Rᵀ g(s)`` of paper eq. (22) (N·m, N, N): the holding forces.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+        """
+        return self._native.gravity(as_states(q, "q"))
+
+    def energy(self, q: Any, qd: Any) -> Dict[str, np.ndarray]:
+        """Kinetic, potential and total energy (J) of the state (MODEL.md §4).
+
+        The potential is ``g Σ m_i h_i`` with heights from the base.
+
+        Args:
+            q, qd: ``(3,)`` or ``(N, 3)`` each.
+
+        Returns:
+            dict ``{"kinetic", "potential", "total"}`` of floats (one state)
+            or ``(N,)`` arrays (a batch).
+        """
+        e = self._native.energy(as_states(q, "q"), as_states(qd, "qd"))
+        if e.ndim == 1:
+            return {"kinetic": float(e[0]), "potential": float(e[1]), "total": float(e[2])}
+        return {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
+
+
 def _arm_from_params(params: Dict[str, Any]) -> Arm:
     return Arm(**params)
 

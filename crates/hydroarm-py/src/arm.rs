@@ -214,4 +214,113 @@ impl PyArm {
             Ok(())
         })
     }
+
+    // ---- dynamics ---------------------------------------------------
+
+    /// τq = (τ1, F4, F7) for the motion (q, q̇, q̈): (3,) or (N, 3).
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "inverse_dynamics", &[&q, &qd, &qdd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.inverse_dynamics(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// q̈ from (q, q̇) and τq: (3,) or (N, 3).
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, tau) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(tau, "tau", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "forward_dynamics", &[&q, &qd, &tau], &[3], |v, i, out| {
+            out.copy_from_slice(arm.forward_dynamics(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Loop-closure multipliers λ: (4,) or (N, 4).
+    fn constraint_forces<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "constraint_forces", &[&q, &qd, &qdd], &[4], |v, i, out| {
+            out.copy_from_slice(arm.constraint_forces(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Pin forces at C and G (rows), world axes: (2, 3) or (N, 2, 3).
+    fn pin_forces<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "pin_forces", &[&q, &qd, &qdd], &[2, 3], |v, i, out| {
+            let f = arm.pin_forces(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?;
+            out[0..3].copy_from_slice(f.c.as_slice());
+            out[3..6].copy_from_slice(f.g.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Projected mass matrix M̄: (3, 3) or (N, 3, 3).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "mass_matrix", &[&q], &[3, 3], |v, i, out| {
+            write_matrix(out, &arm.mass_matrix(&v[0].vec3(i))?);
+            Ok(())
+        })
+    }
+
+    /// Velocity terms C̄ q̇: (3,) or (N, 3).
+    fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "coriolis", &[&q, &qd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.coriolis(&v[0].vec3(i), &v[1].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Gravity terms Ḡ: (3,) or (N, 3).
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "gravity", &[&q], &[3], |v, i, out| {
+            out.copy_from_slice(arm.gravity(&v[0].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// (kinetic, potential, total) energy, J: (3,) or (N, 3).
+    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "energy", &[&q, &qd], &[3], |v, i, out| {
+            let e = arm.energy(&v[0].vec3(i), &v[1].vec3(i))?;
+            out.copy_from_slice(&[e.kinetic, e.potential, e.total]);
+            Ok(())
+        })
+    }
 }
