@@ -14,6 +14,7 @@ use numpy::{IxDyn, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArra
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 /// Fewer states than this per thread are not worth a thread's start.
 const MIN_STATES_PER_THREAD: usize = 2048;
@@ -160,9 +161,14 @@ where
     Ok(out)
 }
 
-/// The thread count for `n` states.
+/// The thread count for `n` states. The core count is asked once: on Linux
+/// `available_parallelism` reads cgroup files, which costs microseconds.
 fn threads_for(n: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if n < 2 * MIN_STATES_PER_THREAD {
+        return 1;
+    }
+    static CORES: OnceLock<usize> = OnceLock::new();
+    let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |c| c.get()));
     cores.min(n / MIN_STATES_PER_THREAD).max(1)
 }
 
