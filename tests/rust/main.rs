@@ -3,3 +3,4 @@ mod common;
 mod reference;
 mod closure;
 mod dynamics;
+mod ik;
