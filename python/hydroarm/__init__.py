@@ -39,12 +39,12 @@ from __future__ import annotations
 import difflib
 import errno
 import os
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
 from . import _native, paper
-from ._convert import as_states
+from ._convert import as_real_array, as_states
 from ._native import (
     ClosureError,
     DeadPointError,
@@ -339,6 +339,93 @@ class Arm:
         )
 
 
+    # ---- inverse kinematics -------------------------------------------
+
+    def ik(self, target: Any) -> Union[np.ndarray, List[np.ndarray]]:
+        """Every inverse-kinematics solution ``q`` that puts the end effector at ``target``.
+
+        Both sides of the slew axis and both elbows are tried; a solution is
+        kept only in the configured assembly modes and inside the stroke and
+        slew limits. Each solution's theta1 is the one inside the slew limits
+        nearest 0.
+
+        Args:
+            target: ``E = (x, y, z)`` in m, ``(3,)``, or ``(N, 3)`` targets.
+
+        Returns:
+            ``(k, 3)`` with ``1 <= k <= 4`` rows ``(theta1 rad, d4 m, d7 m)``
+            for one target, in the order (front, +elbow), (front, −elbow),
+            (behind, +elbow), (behind, −elbow) among those that survive; for
+            ``(N, 3)`` targets a list of ``N`` such arrays.
+
+        Raises:
+            ReachError: no solution; its ``reason`` attribute (and the
+                message) says why: out of reach, strokes outside their limits,
+                theta1 outside the slew range, another assembly mode, or a
+                target on the slew axis (use :meth:`ik_near` there).
+            InputError: NaN or infinite target, or a wrong shape.
+        """
+        packed = self._native.ik(as_states(target, "target"))
+        cap = (packed.shape[-1] - 1) // 3
+
+        def unpack(row: np.ndarray) -> np.ndarray:
+            k = int(row[0])
+            return row[1:].reshape(cap, 3)[:k].copy()
+
+        if packed.ndim == 1:
+            return unpack(packed)
+        return [unpack(row) for row in packed]
+
+    def ik_near(self, target: Any, previous_q: Any) -> np.ndarray:
+        """The inverse-kinematics solution for ``target`` nearest the configuration ``previous_q``.
+
+        Nearest in the Euclidean distance of ``q`` (rad² + m²) with theta1
+        compared modulo 2π; its theta1 is the representative inside the slew
+        limits nearest ``previous_q``'s, so a path that winds on does not jump by
+        2π. On the slew axis (where theta1 is undetermined) ``previous_q``'s
+        theta1 is kept.
+
+        Args:
+            target: ``(3,)`` or ``(N, 3)``: ``E`` in m.
+            previous_q: ``(3,)`` or ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            ReachError: no solution (see :meth:`ik`).
+        """
+        return self._native.ik_near(as_states(target, "target"), as_states(previous_q, "previous_q"))
+
+    def ik_path(self, targets: Any, q0: Optional[Any] = None) -> np.ndarray:
+        """Inverse kinematics along a path of end-effector targets, following one branch.
+
+        The first point is solved by :meth:`ik_near` from ``q0``, or without
+        ``q0`` by :meth:`ik` taking the solution with the smallest |theta1|;
+        every later point by :meth:`ik_near` from the one before. Sequential
+        by nature (each point continues the last), run without the GIL.
+
+        Args:
+            targets: ``(N, 3)``: ``E`` in m at each point of the path.
+            q0: ``(3,)``, optional: the configuration to continue from.
+
+        Returns:
+            ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)`` per point.
+
+        Raises:
+            ReachError: a point has no solution; the message starts with
+                ``point {i}:`` and the exception's ``index`` is ``i``.
+        """
+        t = as_real_array(targets, "targets")
+        if t.ndim != 2 or t.shape[1] != 3:
+            raise InputError(f"targets must have shape (N, 3): a path of points, got {t.shape}")
+        if q0 is None:
+            return self._native.ik_path(t)
+        q = as_real_array(q0, "q0")
+        if q.shape != (3,):
+            raise InputError(f"q0 must have shape (3,), got {q.shape}")
+        return self._native.ik_path(t, q)
+
     # ---- dynamics -----------------------------------------------------
 
     def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
@@ -455,7 +542,7 @@ class Arm:
         """
         return self._native.gravity(as_states(q, "q"))
 
-    def energy(self, q: Any, qd: Any) -> Dict[str, np.ndarray]:
+    def energy(self, q: Any, qd: Any) -> Dict[str, Union[float, np.ndarray]]:
         """Kinetic, potential and total energy (J) of the state (MODEL.md §4).
 
         The potential is ``g Σ m_i h_i`` with heights from the base.

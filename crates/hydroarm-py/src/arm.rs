@@ -6,7 +6,7 @@ use crate::errors::to_pyerr;
 use crate::params;
 use hydroarm::nalgebra::{Dim, Matrix, RawStorage};
 use hydroarm::{Arm, Params};
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -322,5 +322,69 @@ impl PyArm {
             out.copy_from_slice(&[e.kinetic, e.potential, e.total]);
             Ok(())
         })
+    }
+
+    // ---- inverse kinematics -----------------------------------------
+
+    /// All IK solutions of target E, packed: (13,) or (N, 13) = [k, then
+    /// k rows of q, zero-padded to 4 rows].
+    fn ik<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>) -> Array<'py> {
+        let target = Input::new(target, "target", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "ik", &[&target], &[1 + 3 * hydroarm::IkSolutions::CAPACITY], |v, i, out| {
+            let sols = arm.ik(&v[0].vec3(i))?;
+            out[0] = sols.len() as f64;
+            for (slot, s) in out[1..].chunks_exact_mut(3).zip(sols.iter()) {
+                slot.copy_from_slice(s.q.as_slice());
+            }
+            Ok(())
+        })
+    }
+
+    /// The IK solution for E nearest `previous_q`: (3,) or (N, 3).
+    fn ik_near<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        previous_q: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (target, near) = (Input::new(target, "target", 3)?, Input::new(previous_q, "previous_q", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "ik_near", &[&target, &near], &[3], |v, i, out| {
+            out.copy_from_slice(arm.ik_near(&v[0].vec3(i), &v[1].vec3(i))?.q.as_slice());
+            Ok(())
+        })
+    }
+
+    /// q along a path of targets (N, 3), each continuing the one before.
+    #[pyo3(signature = (targets, q0=None))]
+    fn ik_path<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        q0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let t = Input::new(targets, "targets", 3)?;
+        let n = t.rows().ok_or_else(|| {
+            crate::errors::InputError::new_err("targets must have shape (N, 3): a path of points")
+        })?;
+        let q0 = match q0 {
+            Some(obj) => {
+                let inp = Input::new(obj, "q0", 3)?;
+                if inp.rows().is_some() {
+                    return Err(crate::errors::InputError::new_err("q0 must have shape (3,)"));
+                }
+                Some(inp.view().vec3(0))
+            }
+            None => None,
+        };
+        let view = t.view();
+        let pts: Vec<hydroarm::Vector3> = (0..n).map(|i| view.vec3(i)).collect();
+        let mut out = vec![hydroarm::Vector3::zeros(); n];
+        let arm = &self.arm;
+        py.detach(|| arm.ik_path(&pts, q0.as_ref(), &mut out))
+            .map_err(|e| crate::errors::to_pyerr_at(py, e.error, Some(("point", e.index))))?;
+        let flat: Vec<f64> = out.iter().flat_map(|q| q.iter().copied()).collect();
+        numpy::PyArray1::from_vec(py, flat).reshape([n, 3])
     }
 }

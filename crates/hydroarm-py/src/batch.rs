@@ -54,7 +54,12 @@ impl<'py> Input<'py> {
         Ok(Input { name, array, width, rows })
     }
 
-    fn view(&self) -> View<'_> {
+    /// Number of rows of a batch, `None` for a single state.
+    pub fn rows(&self) -> Option<usize> {
+        self.rows
+    }
+
+    pub(crate) fn view(&self) -> View<'_> {
         View {
             data: self.array.as_slice().expect("checked C-contiguous"),
             width: self.width,
@@ -155,7 +160,7 @@ where
         let views: Vec<View<'_>> = inputs.iter().map(|i| i.view()).collect();
         let result = py.detach(|| fill(n, k, &views, slots, what, &f));
         if let Err((i, e)) = result {
-            return Err(to_pyerr_at(py, e, batched.then_some(i)));
+            return Err(to_pyerr_at(py, e, batched.then_some(("state", i))));
         }
     }
     Ok(out)

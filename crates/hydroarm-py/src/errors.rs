@@ -4,7 +4,7 @@
 //! catches `ValueError` keeps working; the message is the core error's
 //! `Display` text, which names the bad value and the valid range.
 
-use hydroarm::Error;
+use hydroarm::{Error, Unreachable};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::{create_exception, PyTypeInfo};
@@ -86,17 +86,22 @@ fn class_of<'py>(py: Python<'py>, e: &Error) -> Bound<'py, pyo3::types::PyType> 
 
 /// Maps a core error to its Python exception, carrying the core message.
 /// Details that a caller may want to test without parsing the message are
-/// attributes of the exception: `loop` (1 or 2) and `stroke` for closure
-/// and dead-point errors, `name` for parameter, input and option errors.
+/// attributes of the exception: `loop` (1 or 2), `stroke` and `value` for
+/// closure and dead-point errors; `name` and `value` for parameter and
+/// option errors; `name`, `entry` and `value` for non-finite input;
+/// `reason` (`"out_of_reach"`, `"stroke_limits"`, `"slew_range"`,
+/// `"assembly_mode"`, `"on_slew_axis"`) and `target` for unreachable targets.
 pub fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
     to_pyerr_at(py, e, None)
 }
 
-/// As [`to_pyerr`], for the state at `index` of a batch: the message starts
-/// with `state {index}: ` and the exception's `index` attribute is set.
-pub fn to_pyerr_at(py: Python<'_>, e: Error, index: Option<usize>) -> PyErr {
-    let msg = match index {
-        Some(i) => format!("state {i}: {e}"),
+/// As [`to_pyerr`], for entry `index` of a batch or a path: the message
+/// starts with `{label} {index}: ` (label `"state"` or `"point"`) and the
+/// exception's `index` attribute is set (it is `None` otherwise).
+pub fn to_pyerr_at(py: Python<'_>, e: Error, at: Option<(&str, usize)>) -> PyErr {
+    let index = at.map(|(_, i)| i);
+    let msg = match at {
+        Some((label, i)) => format!("{label} {i}: {e}"),
         None => e.to_string(),
     };
     let err = PyErr::from_type(class_of(py, &e), msg);
@@ -124,12 +129,24 @@ pub fn to_pyerr_at(py: Python<'_>, e: Error, index: Option<usize>) -> PyErr {
             let _ = value.setattr("entry", *entry);
             let _ = value.setattr("value", *v);
         }
-        Error::Unreachable { why, .. } => {
-            let _ = value.setattr("reason", why.to_string());
+        Error::Unreachable { why, x, y, z } => {
+            let _ = value.setattr("reason", reason_name(*why));
+            let _ = value.setattr("target", (*x, *y, *z));
         }
         _ => {}
     }
     err
+}
+
+/// A stable, machine-readable name for why a target is unreachable.
+fn reason_name(why: Unreachable) -> &'static str {
+    match why {
+        Unreachable::OutOfReach => "out_of_reach",
+        Unreachable::StrokeLimits => "stroke_limits",
+        Unreachable::SlewRange => "slew_range",
+        Unreachable::AssemblyMode => "assembly_mode",
+        Unreachable::OnSlewAxis => "on_slew_axis",
+    }
 }
 
 /// Registers the exception classes in the module.
