@@ -128,3 +128,23 @@ def test_paper_inputs_vectorised():
     np.testing.assert_array_equal(q0, [0, 0.1, 0.1])
     np.testing.assert_array_equal(qd0, [0, 0, 0])
     assert hydroarm.paper.T_END == 10.0
+
+
+def test_batch_holds_no_memory_beyond_its_output(arm):
+    # float64 C-contiguous input is borrowed, not copied; the result is the
+    # only new array (numpy reports its buffers to tracemalloc).
+    import tracemalloc
+
+    n = 200_000
+    q, qd, qdd = random_states(n, seed=11)
+    out_bytes = n * 3 * 8
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        tracemalloc.reset_peak()
+        tau = arm.inverse_dynamics(q, qd, qdd)
+        peak = tracemalloc.get_traced_memory()[1] - base
+    finally:
+        tracemalloc.stop()
+    assert tau.nbytes == out_bytes
+    assert peak < out_bytes * 1.05 + 64_000, peak
