@@ -154,6 +154,11 @@ impl Default for Params {
 /// parameter changed on one side only.
 const GEOMETRY_RTOL: f64 = 1e-9;
 
+/// Where the lengths (l1 … l7) and the masses (m1 … m7) stand in
+/// [`Params::numeric`].
+const LENGTHS: core::ops::Range<usize> = 0..13;
+const MASSES: core::ops::Range<usize> = 13..20;
+
 impl Params {
     /// The paper's parameters (same as [`Default`]).
     pub fn paper() -> Self {
@@ -210,36 +215,13 @@ impl Params {
                 return Err(Error::InvalidParameter { name, value, requirement: "must be finite" });
             }
         }
-        let lengths = [
-            ("l1", self.l1),
-            ("l10", self.l10),
-            ("l11", self.l11),
-            ("l2", self.l2),
-            ("l21", self.l21),
-            ("l22", self.l22),
-            ("l23", self.l23),
-            ("l3", self.l3),
-            ("l4", self.l4),
-            ("l5", self.l5),
-            ("l51", self.l51),
-            ("l6", self.l6),
-            ("l7", self.l7),
-        ];
-        for (name, value) in lengths {
+        let all = self.numeric();
+        for &(name, value) in &all[LENGTHS] {
             if value <= 0.0 {
                 return Err(Error::InvalidParameter { name, value, requirement: "must be > 0 (a length in m)" });
             }
         }
-        let masses = [
-            ("m1", self.m1),
-            ("m2", self.m2),
-            ("m3", self.m3),
-            ("m4", self.m4),
-            ("m5", self.m5),
-            ("m6", self.m6),
-            ("m7", self.m7),
-        ];
-        for (name, value) in masses {
+        for &(name, value) in &all[MASSES] {
             if value < 0.0 {
                 return Err(Error::InvalidParameter { name, value, requirement: "must be >= 0 (a mass in kg)" });
             }
