@@ -14,6 +14,23 @@ Coordinates (all SI, angles in radians):
 - forces ``tau = (tau1, F4, F7)``: slew torque (N·m), cylinder forces (N,
   positive extends the stroke).
 
+The API (every method of :class:`Arm`; shapes for one state, a batch adds a
+leading ``N``):
+
+- parameters: ``Arm(**params)``, ``Arm.from_file``, ``arm.to_file``,
+  ``arm.params`` (dict), ``arm.replace(**params)``;
+- kinematics: ``closure(q)`` → (4,) z, ``fk(q)`` → (3,) E, ``pose(q)`` →
+  (4, 4), ``points(q)`` → dict of (3,), ``jacobian(q)`` → (3, 3),
+  ``jacobian_dot(q, qd)``, ``ee_velocity(q, qd)`` → (3,),
+  ``ee_acceleration(q, qd, qdd)`` → (3,), ``transmission_angles(q)`` → (2,);
+- inverse kinematics: ``ik(E)`` → (k, 3) all solutions, ``ik_near(E, q)`` →
+  (3,), ``ik_path(P)`` → (N, 3);
+- dynamics: ``inverse_dynamics(q, qd, qdd)`` → (3,) τ, ``forward_dynamics(q,
+  qd, tau)`` → (3,) q̈, ``constraint_forces`` → (4,) λ, ``pin_forces`` → dict
+  of (3,), ``mass_matrix(q)`` → (3, 3), ``coriolis(q, qd)``, ``gravity(q)`` →
+  (3,), ``energy(q, qd)`` → dict;
+- the paper's inputs: :mod:`hydroarm.paper`.
+
 Batches: every per-state method takes one state, shape ``(3,)`` per
 argument, or a batch, shape ``(N, 3)``, and then returns arrays with a leading
 ``N`` axis. A ``(3,)`` argument next to batched ones is used for every row.

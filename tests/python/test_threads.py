@@ -39,3 +39,19 @@ def test_threads_sharing_one_arm_and_one_input(arm):
         futs = [pool.submit((arm if i % 2 else other).inverse_dynamics, q, qd, qdd) for i in range(24)]
         for i, f in enumerate(futs):
             np.testing.assert_array_equal(f.result(), want if i % 2 else want_other)
+
+
+def test_batches_release_the_gil(arm):
+    # While a large batch runs in one thread, Python code in another keeps running.
+    import threading
+    import time
+
+    q, qd, qdd = random_states(1_000_000, seed=4)
+    worker = threading.Thread(target=arm.inverse_dynamics, args=(q, qd, qdd))
+    ticks = 0
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.0005)
+    worker.join()
+    assert ticks >= 5
