@@ -14,6 +14,23 @@ Coordinates (all SI, angles in radians):
 - forces ``tau = (tau1, F4, F7)``: slew torque (N·m), cylinder forces (N,
   positive extends the stroke).
 
+The API (every method of :class:`Arm`; shapes for one state, a batch adds a
+leading ``N``):
+
+- parameters: ``Arm(**params)``, ``Arm.from_file``, ``arm.to_file``,
+  ``arm.params`` (dict), ``arm.replace(**params)``;
+- kinematics: ``closure(q)`` → (4,) z, ``fk(q)`` → (3,) E, ``pose(q)`` →
+  (4, 4), ``points(q)`` → dict of (3,), ``jacobian(q)`` → (3, 3),
+  ``jacobian_dot(q, qd)``, ``ee_velocity(q, qd)`` → (3,),
+  ``ee_acceleration(q, qd, qdd)`` → (3,), ``transmission_angles(q)`` → (2,);
+- inverse kinematics: ``ik(E)`` → (k, 3) all solutions, ``ik_near(E, q)`` →
+  (3,), ``ik_path(P)`` → (N, 3);
+- dynamics: ``inverse_dynamics(q, qd, qdd)`` → (3,) τ, ``forward_dynamics(q,
+  qd, tau)`` → (3,) q̈, ``constraint_forces`` → (4,) λ, ``pin_forces`` → dict
+  of (3,), ``mass_matrix(q)`` → (3, 3), ``coriolis(q, qd)``, ``gravity(q)`` →
+  (3,), ``energy(q, qd)`` → dict;
+- the paper's inputs: :mod:`hydroarm.paper`.
+
 Batches: every per-state method takes one state, shape ``(3,)`` per
 argument, or a batch, shape ``(N, 3)``, and then returns arrays with a leading
 ``N`` axis. A ``(3,)`` argument next to batched ones is used for every row.
@@ -39,12 +56,12 @@ from __future__ import annotations
 import difflib
 import errno
 import os
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
 from . import _native, paper
-from ._convert import as_states
+from ._convert import as_real_array, as_states
 from ._native import (
     ClosureError,
     DeadPointError,
@@ -337,6 +354,227 @@ class Arm:
         return self._native.ee_acceleration(
             as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
         )
+
+
+    # ---- inverse kinematics -------------------------------------------
+
+    def ik(self, target: Any) -> Union[np.ndarray, List[np.ndarray]]:
+        """Every inverse-kinematics solution ``q`` that puts the end effector at ``target``.
+
+        Both sides of the slew axis and both elbows are tried; a solution is
+        kept only in the configured assembly modes and inside the stroke and
+        slew limits. Each solution's theta1 is the one inside the slew limits
+        nearest 0.
+
+        Args:
+            target: ``E = (x, y, z)`` in m, ``(3,)``, or ``(N, 3)`` targets.
+
+        Returns:
+            ``(k, 3)`` with ``1 <= k <= 4`` rows ``(theta1 rad, d4 m, d7 m)``
+            for one target, in the order (front, +elbow), (front, −elbow),
+            (behind, +elbow), (behind, −elbow) among those that survive; for
+            ``(N, 3)`` targets a list of ``N`` such arrays.
+
+        Raises:
+            ReachError: no solution; its ``reason`` attribute (and the
+                message) says why: out of reach, strokes outside their limits,
+                theta1 outside the slew range, another assembly mode, or a
+                target on the slew axis (use :meth:`ik_near` there).
+            InputError: NaN or infinite target, or a wrong shape.
+        """
+        packed = self._native.ik(as_states(target, "target"))
+        cap = (packed.shape[-1] - 1) // 3
+
+        def unpack(row: np.ndarray) -> np.ndarray:
+            k = int(row[0])
+            return row[1:].reshape(cap, 3)[:k].copy()
+
+        if packed.ndim == 1:
+            return unpack(packed)
+        return [unpack(row) for row in packed]
+
+    def ik_near(self, target: Any, previous_q: Any) -> np.ndarray:
+        """The inverse-kinematics solution for ``target`` nearest the configuration ``previous_q``.
+
+        Nearest in the Euclidean distance of ``q`` (rad² + m²) with theta1
+        compared modulo 2π; its theta1 is the representative inside the slew
+        limits nearest ``previous_q``'s, so a path that winds on does not jump by
+        2π. On the slew axis (where theta1 is undetermined) ``previous_q``'s
+        theta1 is kept.
+
+        Args:
+            target: ``(3,)`` or ``(N, 3)``: ``E`` in m.
+            previous_q: ``(3,)`` or ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            ReachError: no solution (see :meth:`ik`).
+        """
+        return self._native.ik_near(as_states(target, "target"), as_states(previous_q, "previous_q"))
+
+    def ik_path(self, targets: Any, q0: Optional[Any] = None) -> np.ndarray:
+        """Inverse kinematics along a path of end-effector targets, following one branch.
+
+        The first point is solved by :meth:`ik_near` from ``q0``, or without
+        ``q0`` by :meth:`ik` taking the solution with the smallest |theta1|;
+        every later point by :meth:`ik_near` from the one before. Sequential
+        by nature (each point continues the last), run without the GIL.
+
+        Args:
+            targets: ``(N, 3)``: ``E`` in m at each point of the path.
+            q0: ``(3,)``, optional: the configuration to continue from.
+
+        Returns:
+            ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)`` per point.
+
+        Raises:
+            ReachError: a point has no solution; the message starts with
+                ``point {i}:`` and the exception's ``index`` is ``i``.
+        """
+        t = as_real_array(targets, "targets")
+        if t.ndim != 2 or t.shape[1] != 3:
+            raise InputError(f"targets must have shape (N, 3): a path of points, got {t.shape}")
+        if q0 is None:
+            return self._native.ik_path(t)
+        q = as_real_array(q0, "q0")
+        if q.shape != (3,):
+            raise InputError(f"q0 must have shape (3,), got {q.shape}")
+        return self._native.ik_path(t, q)
+
+    # ---- dynamics -----------------------------------------------------
+
+    def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        """Actuator forces ``tau = (tau1 N·m, F4 N, F7 N)`` that give the motion.
+
+        The left side of paper eq. (22), ``M̄ q̈ + C̄ q̇ + Ḡ``.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``: ``(theta1 rad, d4 m, d7 m)``.
+            qd: ``(3,)`` or ``(N, 3)``: ``(rad/s, m/s, m/s)``.
+            qdd: ``(3,)`` or ``(N, 3)``: ``(rad/s², m/s², m/s²)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            ClosureError: a stroke outside its loop's assembly domain.
+            DeadPointError: a loop inside its dead-point margin.
+            InputError: NaN or infinite input, or a wrong shape.
+        """
+        return self._native.inverse_dynamics(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
+        )
+
+    def forward_dynamics(self, q: Any, qd: Any, tau: Any) -> np.ndarray:
+        """Accelerations ``q̈`` (rad/s², m/s², m/s²) under the actuator forces ``tau``.
+
+        Solves ``M̄ q̈ = tau − C̄ q̇ − Ḡ`` (paper eq. (22)).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+            qd: ``(3,)`` or ``(N, 3)``.
+            tau: ``(3,)`` or ``(N, 3)``: ``(tau1 N·m, F4 N, F7 N)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+
+        Raises:
+            DeadPointError, ClosureError, InputError: as :meth:`inverse_dynamics`.
+            SolverError: ``M̄`` is not positive definite.
+        """
+        return self._native.forward_dynamics(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(tau, "tau")
+        )
+
+    def constraint_forces(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+        """Loop-closure multipliers ``lambda`` (N) of ``M s̈ + C ṡ + g + Φsᵀ λ = τ``.
+
+        ``(lambda1, lambda2)``: loop 1 in the arm plane's (ρ, h) axes;
+        ``(lambda3, lambda4)``: loop 2 in the boom's (along, across) axes.
+        Up to sign, the forces that pins C and G carry (MODEL.md §5).
+
+        Args:
+            q, qd, qdd: ``(3,)`` or ``(N, 3)`` each, as :meth:`inverse_dynamics`.
+
+        Returns:
+            ``(4,)`` or ``(N, 4)``.
+        """
+        return self._native.constraint_forces(
+            as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd")
+        )
+
+    def pin_forces(self, q: Any, qd: Any, qdd: Any) -> Dict[str, np.ndarray]:
+        """Forces (N, world axes) that the cylinders put on pins C and G.
+
+        ``"C"``: the force on the boom at pin C, exerted by cylinder 1;
+        ``"G"``: the force on the arm at pin G, exerted by cylinder 2. The
+        pins carry the opposite forces on the cylinders' rods.
+
+        Args:
+            q, qd, qdd: ``(3,)`` or ``(N, 3)`` each, as :meth:`inverse_dynamics`.
+
+        Returns:
+            dict ``{"C": (3,) or (N, 3), "G": (3,) or (N, 3)}``.
+        """
+        f = self._native.pin_forces(as_states(q, "q"), as_states(qd, "qd"), as_states(qdd, "qdd"))
+        return {"C": f[..., 0, :], "G": f[..., 1, :]}
+
+    def mass_matrix(self, q: Any) -> np.ndarray:
+        """Projected mass matrix ``M̄ = Rᵀ M R`` of paper eq. (22), symmetric positive definite.
+
+        Units by entry: kg·m² (theta1 row/column), kg (d4, d7 block).
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3, 3)`` or ``(N, 3, 3)``.
+
+        Raises:
+            DeadPointError: a loop inside its dead-point margin.
+        """
+        return self._native.mass_matrix(as_states(q, "q"))
+
+    def coriolis(self, q: Any, qd: Any) -> np.ndarray:
+        """Velocity terms ``C̄ q̇`` of paper eq. (22) (N·m, N, N).
+
+        Args:
+            q, qd: ``(3,)`` or ``(N, 3)`` each.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+        """
+        return self._native.coriolis(as_states(q, "q"), as_states(qd, "qd"))
+
+    def gravity(self, q: Any) -> np.ndarray:
+        """Gravity terms ``Ḡ = Rᵀ g(s)`` of paper eq. (22) (N·m, N, N): the holding forces.
+
+        Args:
+            q: ``(3,)`` or ``(N, 3)``.
+
+        Returns:
+            ``(3,)`` or ``(N, 3)``.
+        """
+        return self._native.gravity(as_states(q, "q"))
+
+    def energy(self, q: Any, qd: Any) -> Dict[str, Union[float, np.ndarray]]:
+        """Kinetic, potential and total energy (J) of the state (MODEL.md §4).
+
+        The potential is ``g Σ m_i h_i`` with heights from the base.
+
+        Args:
+            q, qd: ``(3,)`` or ``(N, 3)`` each.
+
+        Returns:
+            dict ``{"kinetic", "potential", "total"}`` of floats (one state)
+            or ``(N,)`` arrays (a batch).
+        """
+        e = self._native.energy(as_states(q, "q"), as_states(qd, "qd"))
+        if e.ndim == 1:
+            return {"kinetic": float(e[0]), "potential": float(e[1]), "total": float(e[2])}
+        return {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
 
 
 def _arm_from_params(params: Dict[str, Any]) -> Arm:

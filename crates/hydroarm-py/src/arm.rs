@@ -6,7 +6,7 @@ use crate::errors::to_pyerr;
 use crate::params;
 use hydroarm::nalgebra::{Dim, Matrix, RawStorage};
 use hydroarm::{Arm, Params};
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -213,5 +213,178 @@ impl PyArm {
             out.copy_from_slice(arm.ee_acceleration(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
             Ok(())
         })
+    }
+
+    // ---- dynamics ---------------------------------------------------
+
+    /// τq = (τ1, F4, F7) for the motion (q, q̇, q̈): (3,) or (N, 3).
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "inverse_dynamics", &[&q, &qd, &qdd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.inverse_dynamics(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// q̈ from (q, q̇) and τq: (3,) or (N, 3).
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, tau) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(tau, "tau", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "forward_dynamics", &[&q, &qd, &tau], &[3], |v, i, out| {
+            out.copy_from_slice(arm.forward_dynamics(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Loop-closure multipliers λ: (4,) or (N, 4).
+    fn constraint_forces<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "constraint_forces", &[&q, &qd, &qdd], &[4], |v, i, out| {
+            out.copy_from_slice(arm.constraint_forces(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Pin forces at C and G (rows), world axes: (2, 3) or (N, 2, 3).
+    fn pin_forces<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (q, qd, qdd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?, Input::new(qdd, "qdd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "pin_forces", &[&q, &qd, &qdd], &[2, 3], |v, i, out| {
+            let f = arm.pin_forces(&v[0].vec3(i), &v[1].vec3(i), &v[2].vec3(i))?;
+            out[0..3].copy_from_slice(f.c.as_slice());
+            out[3..6].copy_from_slice(f.g.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Projected mass matrix M̄: (3, 3) or (N, 3, 3).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "mass_matrix", &[&q], &[3, 3], |v, i, out| {
+            write_matrix(out, &arm.mass_matrix(&v[0].vec3(i))?);
+            Ok(())
+        })
+    }
+
+    /// Velocity terms C̄ q̇: (3,) or (N, 3).
+    fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "coriolis", &[&q, &qd], &[3], |v, i, out| {
+            out.copy_from_slice(arm.coriolis(&v[0].vec3(i), &v[1].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Gravity terms Ḡ: (3,) or (N, 3).
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
+        let q = Input::new(q, "q", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "gravity", &[&q], &[3], |v, i, out| {
+            out.copy_from_slice(arm.gravity(&v[0].vec3(i))?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// (kinetic, potential, total) energy, J: (3,) or (N, 3).
+    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
+        let (q, qd) = (Input::new(q, "q", 3)?, Input::new(qd, "qd", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "energy", &[&q, &qd], &[3], |v, i, out| {
+            let e = arm.energy(&v[0].vec3(i), &v[1].vec3(i))?;
+            out.copy_from_slice(&[e.kinetic, e.potential, e.total]);
+            Ok(())
+        })
+    }
+
+    // ---- inverse kinematics -----------------------------------------
+
+    /// All IK solutions of target E, packed: (13,) or (N, 13) = [k, then
+    /// k rows of q, zero-padded to 4 rows].
+    fn ik<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>) -> Array<'py> {
+        let target = Input::new(target, "target", 3)?;
+        let arm = &self.arm;
+        batch::run(py, "ik", &[&target], &[1 + 3 * hydroarm::IkSolutions::CAPACITY], |v, i, out| {
+            let sols = arm.ik(&v[0].vec3(i))?;
+            out[0] = sols.len() as f64;
+            for (slot, s) in out[1..].chunks_exact_mut(3).zip(sols.iter()) {
+                slot.copy_from_slice(s.q.as_slice());
+            }
+            Ok(())
+        })
+    }
+
+    /// The IK solution for E nearest `previous_q`: (3,) or (N, 3).
+    fn ik_near<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        previous_q: &Bound<'py, PyAny>,
+    ) -> Array<'py> {
+        let (target, near) = (Input::new(target, "target", 3)?, Input::new(previous_q, "previous_q", 3)?);
+        let arm = &self.arm;
+        batch::run(py, "ik_near", &[&target, &near], &[3], |v, i, out| {
+            out.copy_from_slice(arm.ik_near(&v[0].vec3(i), &v[1].vec3(i))?.q.as_slice());
+            Ok(())
+        })
+    }
+
+    /// q along a path of targets (N, 3), each continuing the one before.
+    #[pyo3(signature = (targets, q0=None))]
+    fn ik_path<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        q0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let t = Input::new(targets, "targets", 3)?;
+        let n = t.rows().ok_or_else(|| {
+            crate::errors::InputError::new_err("targets must have shape (N, 3): a path of points")
+        })?;
+        let q0 = match q0 {
+            Some(obj) => {
+                let inp = Input::new(obj, "q0", 3)?;
+                if inp.rows().is_some() {
+                    return Err(crate::errors::InputError::new_err("q0 must have shape (3,)"));
+                }
+                Some(inp.view().vec3(0))
+            }
+            None => None,
+        };
+        let view = t.view();
+        let pts: Vec<hydroarm::Vector3> = (0..n).map(|i| view.vec3(i)).collect();
+        let mut out = vec![hydroarm::Vector3::zeros(); n];
+        let arm = &self.arm;
+        py.detach(|| arm.ik_path(&pts, q0.as_ref(), &mut out))
+            .map_err(|e| crate::errors::to_pyerr_at(py, e.error, Some(("point", e.index))))?;
+        let flat: Vec<f64> = out.iter().flat_map(|q| q.iter().copied()).collect();
+        numpy::PyArray1::from_vec(py, flat).reshape([n, 3])
     }
 }

@@ -14,6 +14,7 @@ use numpy::{IxDyn, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArra
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 /// Fewer states than this per thread are not worth a thread's start.
 const MIN_STATES_PER_THREAD: usize = 2048;
@@ -53,7 +54,12 @@ impl<'py> Input<'py> {
         Ok(Input { name, array, width, rows })
     }
 
-    fn view(&self) -> View<'_> {
+    /// Number of rows of a batch, `None` for a single state.
+    pub fn rows(&self) -> Option<usize> {
+        self.rows
+    }
+
+    pub(crate) fn view(&self) -> View<'_> {
         View {
             data: self.array.as_slice().expect("checked C-contiguous"),
             width: self.width,
@@ -154,15 +160,20 @@ where
         let views: Vec<View<'_>> = inputs.iter().map(|i| i.view()).collect();
         let result = py.detach(|| fill(n, k, &views, slots, what, &f));
         if let Err((i, e)) = result {
-            return Err(to_pyerr_at(py, e, batched.then_some(i)));
+            return Err(to_pyerr_at(py, e, batched.then_some(("state", i))));
         }
     }
     Ok(out)
 }
 
-/// The thread count for `n` states.
+/// The thread count for `n` states. The core count is asked once: on Linux
+/// `available_parallelism` reads cgroup files, which costs microseconds.
 fn threads_for(n: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if n < 2 * MIN_STATES_PER_THREAD {
+        return 1;
+    }
+    static CORES: OnceLock<usize> = OnceLock::new();
+    let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |c| c.get()));
     cores.min(n / MIN_STATES_PER_THREAD).max(1)
 }
 
