@@ -9,7 +9,9 @@
 //! the results.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hydroarm::{Arm, Vector3};
+use hydroarm::integrate::{Dopri5, Options};
+use hydroarm::simulate::{paper_forces, split, state, SimOptions, SimStatus, State as Y};
+use hydroarm::{paper, Arm, Vector3};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -36,6 +38,30 @@ fn kinematics(c: &mut Criterion) {
     per_call(c, "forward_kinematics", "ee_position", &sets, |st| arm.ee_position(&st.q));
     per_call(c, "forward_kinematics", "pose", &sets, |st| arm.pose(&st.q));
     per_call(c, "jacobian", "ee_jacobian", &sets, |st| arm.ee_jacobian(&st.q));
+}
+
+fn inverse_kinematics(c: &mut Criterion) {
+    let arm = Arm::default();
+    let sets = inputs::sets(&arm);
+    // All solutions (both sides of the slew axis, all elbows/modes), and the
+    // branch-continuing solution from a nearby previous q, as a path
+    // follower calls it.
+    per_call(c, "inverse_kinematics", "ik_all", &sets, |st| arm.ik(&st.e));
+    per_call(c, "inverse_kinematics", "ik_near", &sets, |st| {
+        arm.ik_near(&st.e, &(st.q + Vector3::new(0.01, 0.002, -0.002)))
+    });
+    // The paper's IK case: 1001 points of its closed-form E(t), t ∈ [0, 10] s.
+    let targets: Vec<Vector3> = (0..=1000).map(|k| paper::ik_path(0.01 * k as f64)).collect();
+    let mut out = vec![Vector3::zeros(); targets.len()];
+    let mut g = c.benchmark_group("inverse_kinematics");
+    g.throughput(Throughput::Elements(targets.len() as u64));
+    g.bench_function("ik_path/paper_1001", |b| {
+        b.iter(|| {
+            arm.ik_path(black_box(&targets), None, &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    g.finish();
 }
 
 fn mass_matrix(c: &mut Criterion) {
@@ -74,6 +100,68 @@ fn dynamics(c: &mut Criterion) {
     per_call(c, "constraint_forces", "lambda", &sets, |st| arm.constraint_forces(&st.q, &st.qd, &st.qdd));
 }
 
+/// The arm's forward dynamics as an ODE right-hand side y = (q, q̇) under
+/// the paper's forces.
+fn rhs(arm: &Arm) -> impl FnMut(f64, &Y) -> Result<Y, hydroarm::Error> + '_ {
+    move |t, y| {
+        let (q, qd) = split(y);
+        Ok(state(&qd, &arm.forward_dynamics(&q, &qd, &paper::forces(t))?))
+    }
+}
+
+fn integrate(c: &mut Criterion) {
+    let arm = Arm::default();
+    // One accepted Dormand–Prince step (adaptive, rtol 1e-8, atol 1e-10) from
+    // each of 1024 random states, each stepper primed by one step so that
+    // FSAL holds and a step costs 6 forward dynamics (a rejection, rare,
+    // costs 6 more). The stepper is cloned (≈1.5 kB) before each step.
+    let opts = Options::with_tolerances(1e-8, 1e-10);
+    let mut f = rhs(&arm);
+    let primed: Vec<Dopri5<6>> = inputs::random(&arm, 4096, 11)
+        .iter()
+        .filter_map(|st| {
+            let mut s = Dopri5::new(0.0, state(&st.q, &st.qd), 10.0, &opts).ok()?;
+            s.step(&mut f).ok()?;
+            // Keep states whose next step succeeds too (not about to hit a dead point).
+            s.clone().step(&mut f).ok()?;
+            Some(s)
+        })
+        .take(1024)
+        .collect();
+    let mut g = c.benchmark_group("integrate");
+    g.bench_function("rk45_step/random", |b| {
+        let mut cy = Cycle::new(&primed);
+        b.iter(|| {
+            let mut s = black_box(cy.next()).clone();
+            black_box(s.step(&mut f).is_ok());
+            black_box(s.y()[0])
+        })
+    });
+    // Cost of the clone alone, to subtract.
+    g.bench_function("rk45_step/clone_only", |b| {
+        let mut cy = Cycle::new(&primed);
+        b.iter(|| black_box(black_box(cy.next()).clone()))
+    });
+    g.finish();
+
+    // The paper's forward-dynamics case (MODEL.md §6) at rtol 1e-8: from
+    // q(0) = (0, 0.1, 0.1), q̇(0) = 0 under the paper's forces over [0, 10] s;
+    // it stops at loop 2's dead point at t ≈ 0.386 s.
+    let (q0, qd0) = paper::fd_initial_state();
+    let sim_opts = SimOptions::with_tolerances(1e-8, 1e-10);
+    let sim = arm.simulate(paper_forces, (0.0, paper::T_END), q0, qd0, &sim_opts).unwrap();
+    assert!(matches!(sim.status, SimStatus::Stopped { .. }), "{:?}", sim.status);
+    eprintln!(
+        "paper forward-dynamics case: {} after {} steps ({} rejected), {} evaluations",
+        sim.status, sim.n_accepted, sim.n_rejected, sim.nfev
+    );
+    let mut g = c.benchmark_group("paper_forward_dynamics");
+    g.bench_function("simulate_rtol1e-8", |b| {
+        b.iter(|| black_box(arm.simulate(paper_forces, black_box((0.0, paper::T_END)), q0, qd0, &sim_opts)))
+    });
+    g.finish();
+}
+
 /// 10⁶ inverse dynamics in one thread, into a preallocated output: what a
 /// batch analysis costs per state once the call overhead of a per-call
 /// benchmark is gone.
@@ -100,8 +188,9 @@ fn config() -> Criterion {
     Criterion::default().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3)).sample_size(50)
 }
 
-criterion_group! { name = kin; config = config(); targets = kinematics }
+criterion_group! { name = kin; config = config(); targets = kinematics, inverse_kinematics }
 criterion_group! { name = mass; config = config(); targets = mass_matrix }
 criterion_group! { name = dyn_; config = config(); targets = dynamics }
+criterion_group! { name = ode; config = config(); targets = integrate }
 criterion_group! { name = bat; config = config(); targets = batch }
-criterion_main!(kin, mass, dyn_, bat);
+criterion_main!(kin, mass, dyn_, ode, bat);
