@@ -1,6 +1,13 @@
 //! criterion benchmarks of hydroarm's core (issue 7). Run, e.g.:
 //!
 //!     cargo bench --bench core -- --warm-up-time 1 --measurement-time 3
+//!     HYDROARM_BENCH_CLOCK=cpu cargo bench --bench core    # thread CPU time
+//!
+//! `HYDROARM_BENCH_CLOCK=cpu` (Linux) measures the benchmark thread's CPU
+//! time (`CLOCK_THREAD_CPUTIME_ID`) instead of wall-clock time: on a shared,
+//! oversubscribed machine the time the thread spends descheduled then does
+//! not count, which makes the numbers far steadier (caches and the branch
+//! predictor are still shared, so they are not noise-free).
 //!
 //! Every per-call benchmark runs on two pre-generated input sets of 1024
 //! states each (`benches/inputs.rs`): along the paper's path and random
@@ -8,7 +15,8 @@
 //! results go through `std::hint::black_box`. `benches/README.md` records
 //! the results.
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::measurement::{Measurement, WallTime};
+use criterion::{Criterion, Throughput};
 use hydroarm::integrate::{Dopri5, Options};
 use hydroarm::simulate::{paper_forces, split, state, SimOptions, SimStatus, State as Y};
 use hydroarm::{paper, Arm, Vector3};
@@ -20,7 +28,7 @@ mod inputs;
 use inputs::{Cycle, State};
 
 /// Benchmarks `f` on each input set as `group/<name>/<set>`.
-fn per_call<R>(c: &mut Criterion, group: &str, name: &str, sets: &[(&str, Vec<State>)], f: impl Fn(&State) -> R) {
+fn per_call<M: Measurement, R>(c: &mut Criterion<M>, group: &str, name: &str, sets: &[(&str, Vec<State>)], f: impl Fn(&State) -> R) {
     let mut g = c.benchmark_group(group);
     for (set, states) in sets {
         g.bench_function(format!("{name}/{set}"), |b| {
@@ -31,7 +39,7 @@ fn per_call<R>(c: &mut Criterion, group: &str, name: &str, sets: &[(&str, Vec<St
     g.finish();
 }
 
-fn kinematics(c: &mut Criterion) {
+fn kinematics<M: Measurement>(c: &mut Criterion<M>) {
     let arm = Arm::default();
     let sets = inputs::sets(&arm);
     per_call(c, "closure", "closed_form", &sets, |st| arm.closure(&st.q));
@@ -40,7 +48,7 @@ fn kinematics(c: &mut Criterion) {
     per_call(c, "jacobian", "ee_jacobian", &sets, |st| arm.ee_jacobian(&st.q));
 }
 
-fn inverse_kinematics(c: &mut Criterion) {
+fn inverse_kinematics<M: Measurement>(c: &mut Criterion<M>) {
     let arm = Arm::default();
     let sets = inputs::sets(&arm);
     // All solutions (both sides of the slew axis, all elbows/modes), and the
@@ -64,14 +72,14 @@ fn inverse_kinematics(c: &mut Criterion) {
     g.finish();
 }
 
-fn mass_matrix(c: &mut Criterion) {
+fn mass_matrix<M: Measurement>(c: &mut Criterion<M>) {
     let arm = Arm::default();
     let sets = inputs::sets(&arm);
     per_call(c, "mass_matrix", "projected_mbar", &sets, |st| arm.mass_matrix(&st.q));
     per_call(c, "mass_matrix", "full_m_of_s", &sets, |st| arm.mass_matrix_full(&st.s));
 }
 
-fn dynamics(c: &mut Criterion) {
+fn dynamics<M: Measurement>(c: &mut Criterion<M>) {
     let arm = Arm::default();
     let sets = inputs::sets(&arm);
     // Both routes side by side in one group: the Kane pass and the matrix
@@ -109,7 +117,7 @@ fn rhs(arm: &Arm) -> impl FnMut(f64, &Y) -> Result<Y, hydroarm::Error> + '_ {
     }
 }
 
-fn integrate(c: &mut Criterion) {
+fn integrate<M: Measurement>(c: &mut Criterion<M>) {
     let arm = Arm::default();
     // One accepted Dormand–Prince step (adaptive, rtol 1e-8, atol 1e-10) from
     // each of 1024 random states, each stepper primed by one step so that
@@ -165,18 +173,22 @@ fn integrate(c: &mut Criterion) {
 /// 10⁶ inverse dynamics in one thread, into a preallocated output: what a
 /// batch analysis costs per state once the call overhead of a per-call
 /// benchmark is gone.
-fn batch(c: &mut Criterion) {
+fn batch<M: Measurement>(c: &mut Criterion<M>) {
     const N: usize = 1_000_000;
     let arm = Arm::default();
     let base = inputs::random(&arm, 4096, 7);
-    let states: Vec<State> = (0..N).map(|i| base[i % base.len()]).collect();
+    // Three (N, 3) arrays, as a batch caller (or the Python module) holds them.
+    let q: Vec<Vector3> = (0..N).map(|i| base[i % base.len()].q).collect();
+    let qd: Vec<Vector3> = (0..N).map(|i| base[i % base.len()].qd).collect();
+    let qdd: Vec<Vector3> = (0..N).map(|i| base[i % base.len()].qdd).collect();
     let mut out = vec![Vector3::zeros(); N];
     let mut g = c.benchmark_group("batch");
     g.sample_size(10).throughput(Throughput::Elements(N as u64));
     g.bench_function("inverse_dynamics_1e6", |b| {
         b.iter(|| {
-            for (st, o) in black_box(&states).iter().zip(out.iter_mut()) {
-                *o = arm.inverse_dynamics(&st.q, &st.qd, &st.qdd).unwrap_or_else(|_| Vector3::repeat(f64::NAN));
+            let (q, qd, qdd) = black_box((&q, &qd, &qdd));
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = arm.inverse_dynamics(&q[i], &qd[i], &qdd[i]).unwrap_or_else(|_| Vector3::repeat(f64::NAN));
             }
             black_box(&mut out);
         })
@@ -188,9 +200,80 @@ fn config() -> Criterion {
     Criterion::default().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3)).sample_size(50)
 }
 
-criterion_group! { name = kin; config = config(); targets = kinematics, inverse_kinematics }
-criterion_group! { name = mass; config = config(); targets = mass_matrix }
-criterion_group! { name = dyn_; config = config(); targets = dynamics }
-criterion_group! { name = ode; config = config(); targets = integrate }
-criterion_group! { name = bat; config = config(); targets = batch }
-criterion_main!(kin, mass, dyn_, ode, bat);
+fn all<M: Measurement>(c: &mut Criterion<M>) {
+    kinematics(c);
+    inverse_kinematics(c);
+    mass_matrix(c);
+    dynamics(c);
+    integrate(c);
+    batch(c);
+}
+
+fn main() {
+    if std::env::var("HYDROARM_BENCH_CLOCK").is_ok_and(|v| v == "cpu") {
+        let mut c = config().with_measurement(cpu_time::ThreadCpuTime).configure_from_args();
+        all(&mut c);
+        c.final_summary();
+    } else {
+        let mut c = config().with_measurement(WallTime).configure_from_args();
+        all(&mut c);
+        c.final_summary();
+    }
+}
+
+/// A criterion measurement of the calling thread's CPU time.
+mod cpu_time {
+    use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+
+    pub struct ThreadCpuTime;
+
+    #[cfg(target_os = "linux")]
+    fn now_ns() -> u64 {
+        #[repr(C)]
+        struct Timespec {
+            tv_sec: i64,
+            tv_nsec: i64,
+        }
+        unsafe extern "C" {
+            fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+        }
+        const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+        let mut ts = Timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: clock_gettime writes one timespec into `ts`, which lives
+        // for the call; the layout matches struct timespec on 64-bit Linux.
+        let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+        assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+        ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    fn now_ns() -> u64 {
+        panic!("HYDROARM_BENCH_CLOCK=cpu is implemented for Linux only")
+    }
+
+    static WALL: WallTime = WallTime;
+
+    impl Measurement for ThreadCpuTime {
+        type Intermediate = u64;
+        type Value = u64;
+        fn start(&self) -> u64 {
+            now_ns()
+        }
+        fn end(&self, t0: u64) -> u64 {
+            now_ns() - t0
+        }
+        fn add(&self, a: &u64, b: &u64) -> u64 {
+            a + b
+        }
+        fn zero(&self) -> u64 {
+            0
+        }
+        fn to_f64(&self, v: &u64) -> f64 {
+            *v as f64
+        }
+        /// Nanoseconds, formatted as wall time is.
+        fn formatter(&self) -> &dyn ValueFormatter {
+            WALL.formatter()
+        }
+    }
+}
