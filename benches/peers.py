@@ -10,7 +10,8 @@ Implementations of the same model (shared/MODEL.md, paper eq. (22)):
 * Pinocchio (``benches/pin_model.py``): the arm as a kinematic tree with the
   loops cut at pins C and G; inverse dynamics = its ``rnea`` on (s, ṡ, s̈)
   projected by Rᵀ, forward dynamics = Rᵀ``crba``R solved against the
-  projected ``rnea`` bias. Per call only (its API has no batch).
+  projected ``rnea`` bias, and also its ``constraintDynamics`` with the two
+  loops as point constraints. Per call only (its API has no batch).
 
 First it checks that every implementation gives the same τq and q̈ (to 1e-9
 relative, norm-wise) on random states inside the stroke limits and along the
@@ -115,11 +116,15 @@ def check(arm, p, pa) -> bool:
         if pa is not None:
             rows.append(("pinocchio per call", np.array([pa.inverse_dynamics(*x) for x in zip(q, qd, qdd)]),
                          np.array([pa.forward_dynamics(*x) for x in zip(q, qd, tau)])))
+            rows.append(("pinocchio constraint", None,
+                         np.array([pa.forward_dynamics_constrained(*x) for x in zip(q, qd, tau)])))
         for label, tid, tfd in rows:
-            e_id, e_fd = rel(tid, ref_id), rel(tfd, ref_fd)
+            e_id = rel(tid, ref_id) if tid is not None else 0.0
+            e_fd = rel(tfd, ref_fd)
             good = e_id <= TOL and e_fd <= TOL
             ok &= good
-            print(f"  {name:<11} {label:<20} inverse {e_id:8.1e}   forward {e_fd:8.1e}   {'ok' if good else 'DISAGREE'}")
+            s_id = f"{e_id:8.1e}" if tid is not None else f"{'-':>8}"
+            print(f"  {name:<11} {label:<20} inverse {s_id}   forward {e_fd:8.1e}   {'ok' if good else 'DISAGREE'}")
         # Round trip: forward(inverse(q̈)) = q̈.
         e_rt = rel(arm.forward_dynamics(q, qd, ref_id), qdd + 1e-300) if name == "random" else 0.0
         if name == "random":
@@ -212,6 +217,8 @@ def main() -> int:
         rows.append(("pinocchio (rnea + Rᵀ)", per_call_ns(pa.inverse_dynamics, id_args[:1000], repeats),
                      per_call_ns(pa.forward_dynamics, fd_args[:1000], repeats), None, None, "per call"))
         pin_row = rows[-1]
+        rows.append(("  pinocchio constraintDynamics FD", float("nan"),
+                     per_call_ns(pa.forward_dynamics_constrained, fd_args[:1000], repeats), None, None, "per call"))
         # The floor of any Pinocchio route from Python: one rnea call on a
         # precomputed (s, ṡ, s̈), no closure, no Jacobians, no projection.
         import pinocchio as pin
@@ -221,6 +228,9 @@ def main() -> int:
         rows.append(("  pinocchio bare rnea call", per_call_ns(lambda: pin.rnea(pa.model, pa.data, s0, v0, a0),
                                                              [()] * 2000, repeats), float("nan"), None, None,
                      "per call"))
+        rows.append(("  pinocchio bare constraintDynamics call", float("nan"), per_call_ns(
+            lambda: pin.constraintDynamics(pa.model, pa.cdata, s0, v0, np.zeros(7), pa.cmodels, pa.cdatas, pa.prox),
+            [()] * 2000, repeats), None, None, "per call"))
 
     # Batch of n_batch states.
     Q, QD, QDD, TAU = states(n_batch, seed=3)
@@ -241,15 +251,16 @@ def main() -> int:
     ref_bid, ref_bfd = batch_row[1], batch_row[2]
     print()
     print(f"Times (medians of {repeats} runs; batch of {n_batch:,} states; per call = mean over 500-2000 states):")
-    print(f"  {'implementation':<36} {'ID ns/state':>12} {'x':>7} {'FD ns/state':>12} {'x':>7} {'ID batch ms':>12} {'FD batch ms':>12}")
+    print(f"  {'implementation':<40} {'ID ns/state':>12} {'x':>7} {'FD ns/state':>12} {'x':>7} {'ID batch ms':>12} {'FD batch ms':>12}")
     for label, tid, tfd, bid, bfd, kind in rows:
         rid = tid / (ref_id if kind == "per call" else ref_bid)
         rfd = tfd / (ref_fd if kind == "per call" else ref_bfd)
         fmt = lambda x: f"{x:12.1f}" if x is not None else f"{'-':>12}"  # noqa: E731
+        sid = f"{tid:12.0f} {rid:7.2f}" if tid == tid else f"{'-':>12} {'':>7}"
         sfd = f"{tfd:12.0f} {rfd:7.2f}" if tfd == tfd else f"{'-':>12} {'':>7}"
-        print(f"  {label:<36} {tid:12.0f} {rid:7.2f} {sfd} {fmt(bid)} {fmt(bfd)}")
+        print(f"  {label:<40} {sid} {sfd} {fmt(bid)} {fmt(bfd)}")
     if pa is not None:
-        print(f"  {'pinocchio, 10⁶ per-call loop (est.)':<36} {'':>12} {'':>7} {'':>12} {'':>7} "
+        print(f"  {'pinocchio, 10⁶ per-call loop (est.)':<40} {'':>12} {'':>7} {'':>12} {'':>7} "
               f"{pin_row[1] * n_batch / 1e6:12.0f} {pin_row[2] * n_batch / 1e6:12.0f}")
     print("  x: ratio to hydroarm per call (per-call rows) or to hydroarm's batch on all threads (batch rows).")
     print(f"  target: 10⁶ inverse dynamics from Python in <= 50 ms: "
