@@ -1,0 +1,413 @@
+"""The paper's cases (MODEL.md §6) computed with :class:`hydroarm.Arm`.
+
+This module holds no physics: every number comes from the native module
+(``Arm.fk``, ``Arm.ik_path``, ``Arm.inverse_dynamics``, ``Arm.simulate`` …)
+and from :mod:`hydroarm.paper` (the paper's inputs). What it adds is the
+bookkeeping: time grids, the two mass cases, peaks, errors and the numbers the
+report quotes. :func:`run` returns a :class:`PaperResults`; the writers in
+:mod:`hydroarm.report` and :mod:`hydroarm.figures` turn it into files.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import paper as _paper
+
+__all__ = [
+    "CASE_MASSLESS",
+    "CASE_MASSES",
+    "CYLINDER_MASSES",
+    "REQUIRED_API",
+    "Crossing",
+    "MissingApiError",
+    "PaperResults",
+    "missing_api",
+    "run",
+]
+
+#: Cylinder masses that the paper's first inverse-dynamics case sets to zero.
+CYLINDER_MASSES: Tuple[str, ...] = ("m3", "m4", "m6", "m7")
+#: Keys of the two mass cases of Figs. 10–12.
+CASE_MASSLESS = "massless_cylinders"
+CASE_MASSES = "with_cylinder_masses"
+
+#: Methods of ``Arm`` that :func:`run` uses (the issue-5 contract).
+REQUIRED_API: Tuple[str, ...] = (
+    "fk",
+    "closure",
+    "points",
+    "ee_velocity",
+    "ik_path",
+    "inverse_dynamics",
+    "transmission_angles",
+    "simulate",
+    "replace",
+)
+
+#: Geometry parameters (lengths): the paper's closed-form path E(t) of §2.3
+#: belongs to the paper's lengths only.
+_LENGTHS = ("l1", "l10", "l11", "l2", "l21", "l22", "l23", "l3", "l4", "l5", "l51", "l6", "l7")
+
+
+class MissingApiError(RuntimeError):
+    """The installed hydroarm lacks part of the API that :func:`run` needs."""
+
+
+def missing_api(arm: Any) -> List[str]:
+    """Names of :data:`REQUIRED_API` methods that ``arm`` lacks (empty when complete)."""
+    return [name for name in REQUIRED_API if not hasattr(arm, name)]
+
+
+@dataclass
+class Crossing:
+    """A stroke/slew-limit crossing or a terminal event of a simulation."""
+
+    name: str
+    t: float
+    direction: int
+    q: Optional[np.ndarray] = None  # state at the crossing, where known
+
+    @property
+    def direction_word(self) -> str:
+        return {1: "upward", -1: "downward"}.get(int(self.direction), "either way")
+
+
+@dataclass
+class SimRun:
+    """What the report needs from an ``Arm.simulate`` result."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    crossings: List[Crossing]
+    event: Optional[str]
+    t_event: Optional[float]
+    status: Any
+    message: str
+    wall_s: float
+
+    @property
+    def t_final(self) -> float:
+        return float(self.t[-1]) if len(self.t) else float("nan")
+
+
+@dataclass
+class PaperResults:
+    """Every array and number of the paper's analysis for one arm."""
+
+    arm: Any
+    params: Dict[str, Any]
+    params_source: str
+    default_geometry: bool
+    t: np.ndarray
+    # forward kinematics (Figs. 2-4)
+    q_in: np.ndarray
+    qd_in: np.ndarray
+    qdd_in: np.ndarray
+    z_in: np.ndarray
+    E: np.ndarray
+    Edot: np.ndarray
+    # inverse kinematics (Figs. 5-6)
+    ik_target: np.ndarray
+    ik_target_source: str
+    q_ik: np.ndarray
+    z_ik: np.ndarray
+    theta1_paper_formula: np.ndarray
+    # configurations (Figs. 7-8)
+    configs: Dict[float, Dict[str, np.ndarray]]
+    config_q: Dict[float, np.ndarray]
+    config_z: Dict[float, np.ndarray]
+    # forward dynamics (Fig. 9)
+    fd: SimRun
+    fd_sin_mu: np.ndarray
+    fd_q0: np.ndarray
+    fd_qd0: np.ndarray
+    holding: np.ndarray
+    applied0: np.ndarray
+    # inverse dynamics (Figs. 10-12)
+    tau: Dict[str, np.ndarray]
+    case_params: Dict[str, Dict[str, float]]
+    # inverse -> forward round trip
+    roundtrip: SimRun
+    roundtrip_q_path: np.ndarray
+    numbers: Dict[str, Any] = field(default_factory=dict)
+    timings: Dict[str, float] = field(default_factory=dict)
+
+
+def _sim_run(arm: Any, res: Any, wall_s: float) -> SimRun:
+    t = np.asarray(res.t, dtype=float)
+    q = np.asarray(res.q, dtype=float).reshape(-1, 3)
+    qd = np.asarray(res.qd, dtype=float).reshape(-1, 3)
+    crossings = []
+    for ev in getattr(res, "events", None) or []:
+        crossings.append(
+            Crossing(
+                name=str(ev.name),
+                t=float(ev.t),
+                direction=int(getattr(ev, "direction", 0) or 0),
+                q=np.asarray(ev.q, dtype=float) if getattr(ev, "q", None) is not None else None,
+            )
+        )
+    event = getattr(res, "event", None)
+    t_event = getattr(res, "t_event", None)
+    return SimRun(
+        t=t,
+        q=q,
+        qd=qd,
+        crossings=crossings,
+        event=None if event is None else str(event),
+        t_event=None if t_event is None else float(t_event),
+        status=getattr(res, "status", None),
+        message=str(getattr(res, "message", "")),
+        wall_s=wall_s,
+    )
+
+
+def _peak(t: np.ndarray, y: np.ndarray) -> Tuple[float, float, float]:
+    """(max |y|, signed value there, time) of a sampled curve."""
+    i = int(np.argmax(np.abs(y)))
+    return float(abs(y[i])), float(y[i]), float(t[i])
+
+
+def _percent(new: float, ref: float) -> float:
+    return float("nan") if ref == 0 else 100.0 * (new - ref) / ref
+
+
+def run(
+    arm: Any,
+    *,
+    params_source: str = "the paper's arm (embedded default)",
+    n: int = 1001,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    progress: Optional[Callable[[str], None]] = None,
+) -> PaperResults:
+    """Runs every case of MODEL.md §6 on ``arm`` and returns the results.
+
+    Args:
+        arm: a :class:`hydroarm.Arm`.
+        params_source: words for the report on where ``arm`` came from.
+        n: number of samples on [0, 10] s for the kinematic and inverse-
+            dynamic cases (and the output grid of the round trip).
+        rtol, atol: tolerances handed to ``Arm.simulate``.
+        progress: called with one line per stage (e.g. ``print`` to stderr).
+
+    Raises:
+        MissingApiError: ``arm`` lacks part of the issue-5 API (see
+            :func:`missing_api`).
+        hydroarm.HydroarmError: a case the arm cannot do (e.g. the path is
+            out of its reach); the message says which.
+    """
+    missing = missing_api(arm)
+    if missing:
+        raise MissingApiError(
+            "this build of hydroarm lacks Arm." + ", Arm.".join(missing)
+            + "; `hydroarm paper` needs the whole issue-5 API"
+        )
+    say = progress or (lambda line: None)
+    timings: Dict[str, float] = {}
+    params = dict(arm.params)
+    default_geometry = all(
+        math.isclose(float(params[k]), float(v), rel_tol=0, abs_tol=1e-15)
+        for k, v in _default_params().items()
+        if k in _LENGTHS
+    )
+    t_end = float(_paper.T_END)
+    t = np.linspace(0.0, t_end, int(n))
+
+    # -- 1. forward kinematics: Figs. 2-4 --------------------------------
+    t0 = time.perf_counter()
+    q_in, qd_in, qdd_in = _paper.fk_inputs(t)
+    z_in = arm.closure(q_in)
+    E = arm.fk(q_in)
+    Edot = arm.ee_velocity(q_in, qd_in)
+    timings["forward kinematics"] = time.perf_counter() - t0
+    say(f"forward kinematics (Figs. 2-4): E(t) and dE/dt at {len(t)} times")
+
+    # -- 2. inverse kinematics: Figs. 5-6 --------------------------------
+    t0 = time.perf_counter()
+    if default_geometry:
+        ik_target = _paper.ik_path(t)
+        ik_source = "the closed-form path E(t) printed in the paper's §2.3"
+    else:
+        ik_target = E.copy()
+        ik_source = (
+            "the forward-kinematics path of the §2.2 inputs on this arm (the paper's "
+            "closed-form E(t) of §2.3 belongs to the paper's lengths only)"
+        )
+    q_ik = arm.ik_path(ik_target)
+    z_ik = arm.closure(q_ik)
+    # The paper's eq. (8) for theta1, evaluated only to show where it fails
+    # (MODEL.md §6): arcsin(A / sqrt(1 + A^2)) with A = y/x, i.e. atan(y/x).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = ik_target[:, 1] / ik_target[:, 0]
+        theta1_paper = np.arcsin(A / np.sqrt(1.0 + A * A))
+    timings["inverse kinematics"] = time.perf_counter() - t0
+    say(f"inverse kinematics (Figs. 5-6): {len(t)} points of {('the closed-form' if default_geometry else 'the FK')} path")
+
+    # -- 3. configurations: Figs. 7-8 ------------------------------------
+    t0 = time.perf_counter()
+    configs: Dict[float, Dict[str, np.ndarray]] = {}
+    config_q: Dict[float, np.ndarray] = {}
+    config_z: Dict[float, np.ndarray] = {}
+    for tc, row in ((0.0, 0), (t_end, -1)):
+        qc = q_ik[row]
+        config_q[tc] = qc
+        config_z[tc] = arm.closure(qc)
+        configs[tc] = {k: np.asarray(v, dtype=float) for k, v in arm.points(qc).items()}
+    timings["configurations"] = time.perf_counter() - t0
+    say("configurations (Figs. 7-8): the arm at t = 0 and t = %g s" % t_end)
+
+    # -- 4. forward dynamics: Fig. 9 -------------------------------------
+    t0 = time.perf_counter()
+    fd_q0, fd_qd0 = _paper.fd_initial_state()
+    holding = np.asarray(arm.inverse_dynamics(fd_q0, np.zeros(3), np.zeros(3)), dtype=float)
+    applied0 = np.asarray(_paper.forces(0.0), dtype=float)
+
+    def paper_forces(tt: float, q: Any, qd: Any) -> np.ndarray:
+        return _paper.forces(tt)
+
+    w0 = time.perf_counter()
+    fd_res = arm.simulate(fd_q0, fd_qd0, t_end, paper_forces, rtol=rtol, atol=atol)
+    fd = _sim_run(arm, fd_res, time.perf_counter() - w0)
+    fd_sin_mu = np.abs(np.sin(np.asarray(arm.transmission_angles(fd.q), dtype=float).reshape(-1, 2)))
+    for c in fd.crossings:
+        if c.q is None:
+            c.q = _state_at(fd, c.t)
+    timings["forward dynamics"] = time.perf_counter() - t0
+    end = f"{fd.event} at t = {fd.t_event:.4f} s" if fd.event else f"t = {fd.t_final:g} s"
+    say(f"forward dynamics (Fig. 9): paper's forces from q(0) = {tuple(fd_q0.tolist())}, ran to {end}")
+
+    # -- 5. inverse dynamics: Figs. 10-12 --------------------------------
+    t0 = time.perf_counter()
+    arm_massless = arm.replace(**{m: 0.0 for m in CYLINDER_MASSES})
+    tau = {
+        CASE_MASSLESS: np.asarray(arm_massless.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
+        CASE_MASSES: np.asarray(arm.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
+    }
+    case_params = {
+        CASE_MASSLESS: {m: 0.0 for m in CYLINDER_MASSES},
+        CASE_MASSES: {m: float(params[m]) for m in CYLINDER_MASSES},
+    }
+    timings["inverse dynamics"] = time.perf_counter() - t0
+    say(f"inverse dynamics (Figs. 10-12): tau1, F4, F7 at {len(t)} times, two mass cases")
+
+    # -- 6. inverse -> forward round trip --------------------------------
+    t0 = time.perf_counter()
+
+    def path_forces(tt: float, q: Any, qd: Any) -> np.ndarray:
+        qp, qdp, qddp = _paper.fk_inputs(tt)
+        return arm.inverse_dynamics(qp, qdp, qddp)
+
+    w0 = time.perf_counter()
+    rt_res = arm.simulate(q_in[0], qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
+    roundtrip = _sim_run(arm, rt_res, time.perf_counter() - w0)
+    rt_q_path = _paper.fk_inputs(roundtrip.t)[0].reshape(-1, 3)
+    timings["round trip"] = time.perf_counter() - t0
+    say(
+        "round trip (inverse -> forward dynamics): simulated the path's forces over "
+        f"[0, {roundtrip.t_final:g}] s"
+    )
+
+    res = PaperResults(
+        arm=arm,
+        params=params,
+        params_source=params_source,
+        default_geometry=default_geometry,
+        t=t,
+        q_in=q_in,
+        qd_in=qd_in,
+        qdd_in=qdd_in,
+        z_in=z_in,
+        E=E,
+        Edot=Edot,
+        ik_target=ik_target,
+        ik_target_source=ik_source,
+        q_ik=q_ik,
+        z_ik=z_ik,
+        theta1_paper_formula=theta1_paper,
+        configs=configs,
+        config_q=config_q,
+        config_z=config_z,
+        fd=fd,
+        fd_sin_mu=fd_sin_mu,
+        fd_q0=fd_q0,
+        fd_qd0=fd_qd0,
+        holding=holding,
+        applied0=applied0,
+        tau=tau,
+        case_params=case_params,
+        roundtrip=roundtrip,
+        roundtrip_q_path=rt_q_path,
+        timings=timings,
+    )
+    res.numbers = key_numbers(res)
+    return res
+
+
+def _state_at(sim: SimRun, t: float) -> Optional[np.ndarray]:
+    """The simulated q at ``t`` by linear interpolation of the output (for
+    labelling a figure only; None outside the run)."""
+    if len(sim.t) == 0 or t < sim.t[0] or t > sim.t[-1]:
+        return None
+    return np.array([np.interp(t, sim.t, sim.q[:, j]) for j in range(3)])
+
+
+def _default_params() -> Dict[str, Any]:
+    from . import Arm
+
+    return dict(Arm().params)
+
+
+def key_numbers(r: PaperResults) -> Dict[str, Any]:
+    """The numbers that report.md quotes, as a flat dict (also handy in tests)."""
+    out: Dict[str, Any] = {}
+    # kinematics
+    out["E0_m"] = r.E[0].tolist()
+    out["E_end_m"] = r.E[-1].tolist()
+    if r.default_geometry:
+        out["fk_vs_closed_form_max_m"] = float(np.max(np.abs(r.E - r.ik_target)))
+    dq = np.abs(r.q_ik - r.q_in)
+    out["ik_error_max"] = float(np.max(dq))
+    out["ik_error_theta1_rad"] = float(np.max(dq[:, 0]))
+    out["ik_error_d4_m"] = float(np.max(dq[:, 1]))
+    out["ik_error_d7_m"] = float(np.max(dq[:, 2]))
+    wrong = np.abs(r.theta1_paper_formula - r.q_in[:, 0]) > 1e-6
+    out["paper_theta1_formula_fails_from_s"] = float(r.t[np.argmax(wrong)]) if wrong.any() else None
+    out["paper_theta1_formula_max_error_rad"] = float(np.nanmax(np.abs(r.theta1_paper_formula - r.q_in[:, 0])))
+    # forward dynamics
+    out["holding_forces"] = r.holding.tolist()
+    out["applied_forces_t0"] = r.applied0.tolist()
+    out["fd_crossings"] = [(c.name, c.t, c.direction) for c in r.fd.crossings]
+    out["fd_event"] = r.fd.event
+    out["fd_t_event_s"] = r.fd.t_event
+    out["fd_t_final_s"] = r.fd.t_final
+    out["fd_q_final"] = r.fd.q[-1].tolist() if len(r.fd.q) else None
+    out["fd_sin_mu_final"] = r.fd_sin_mu[-1].tolist() if len(r.fd_sin_mu) else None
+    out["fd_status"] = r.fd.status
+    out["fd_message"] = r.fd.message
+    # inverse dynamics
+    peaks: Dict[str, Dict[str, Tuple[float, float, float]]] = {}
+    for case, tau in r.tau.items():
+        peaks[case] = {name: _peak(r.t, tau[:, j]) for j, name in enumerate(("tau1", "F4", "F7"))}
+    out["peaks"] = peaks
+    out["peak_change_percent"] = {
+        name: _percent(peaks[CASE_MASSES][name][0], peaks[CASE_MASSLESS][name][0]) for name in ("tau1", "F4", "F7")
+    }
+    # round trip
+    n = min(len(r.roundtrip.t), len(r.roundtrip_q_path))
+    err = np.abs(r.roundtrip.q[:n] - r.roundtrip_q_path[:n])
+    out["roundtrip_t_final_s"] = r.roundtrip.t_final
+    out["roundtrip_error_max"] = float(np.max(err)) if n else float("nan")
+    out["roundtrip_error_theta1_rad"] = float(np.max(err[:, 0])) if n else float("nan")
+    out["roundtrip_error_d4_m"] = float(np.max(err[:, 1])) if n else float("nan")
+    out["roundtrip_error_d7_m"] = float(np.max(err[:, 2])) if n else float("nan")
+    out["roundtrip_crossings"] = [(c.name, c.t, c.direction) for c in r.roundtrip.crossings]
+    out["roundtrip_event"] = r.roundtrip.event
+    return out
