@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -408,6 +408,23 @@ def key_numbers(r: PaperResults) -> Dict[str, Any]:
     out["roundtrip_error_theta1_rad"] = float(np.max(err[:, 0])) if n else float("nan")
     out["roundtrip_error_d4_m"] = float(np.max(err[:, 1])) if n else float("nan")
     out["roundtrip_error_d7_m"] = float(np.max(err[:, 2])) if n else float("nan")
+    # Open loop, the path is unstable (constant cylinder forces on a gravity-
+    # loaded linkage): the error grows about exponentially. Quote it over
+    # shorter horizons too, when it first exceeds 1e-6, and its growth rate
+    # (a least-squares fit of log(error) against t, data analysis only).
+    e = np.max(err, axis=1) if n else np.zeros(0)
+    tt = r.roundtrip.t[:n]
+    out["roundtrip_error_within"] = {
+        h: (float(np.max(e[tt <= h + 1e-12])) if n and tt[-1] >= h - 1e-12 else None) for h in (1.0, 2.0, 5.0)
+    }
+    above = np.nonzero(e > 1e-6)[0]
+    out["roundtrip_t_error_above_1e-6_s"] = float(tt[above[0]]) if len(above) else None
+    sel = (e > 1e-9) & (e < 1e-3)
+    if np.count_nonzero(sel) >= 10:
+        slope = np.polyfit(tt[sel], np.log(e[sel]), 1)[0]
+        out["roundtrip_growth_rate_per_s"] = float(slope)
+    else:
+        out["roundtrip_growth_rate_per_s"] = None
     out["roundtrip_crossings"] = [(c.name, c.t, c.direction) for c in r.roundtrip.crossings]
     out["roundtrip_event"] = r.roundtrip.event
     return out

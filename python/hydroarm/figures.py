@@ -14,21 +14,25 @@ import numpy as np
 
 from .analysis import CASE_MASSES, CASE_MASSLESS, PaperResults
 
-__all__ = ["FIGURES", "require_matplotlib", "write_all"]
+__all__ = ["FIGURES", "EXTRA_FIGURES", "require_matplotlib", "write_all"]
 
 #: File name and caption of every figure, in the paper's order.
 FIGURES: Tuple[Tuple[str, str], ...] = (
     ("fig02_E.png", "Fig. 2: end-effector position E(t)"),
     ("fig03_path.png", "Fig. 3: path of E in the workspace"),
     ("fig04_Edot.png", "Fig. 4: end-effector velocity dE/dt"),
-    ("fig05_ik_q.png", "Fig. 5: theta1, d4, d7 from inverse kinematics"),
-    ("fig06_ik_theta2_theta5.png", "Fig. 6: theta2, theta5 from inverse kinematics"),
+    ("fig05_ik_q.png", "Fig. 5: θ1, d4, d7 from inverse kinematics"),
+    ("fig06_ik_theta2_theta5.png", "Fig. 6: θ2, θ5 from inverse kinematics"),
     ("fig07_config_t0.png", "Fig. 7: the arm at t = 0"),
     ("fig08_config_t10.png", "Fig. 8: the arm at t = 10 s"),
     ("fig09_forward_dynamics.png", "Fig. 9: forward dynamics under the paper's forces"),
-    ("fig10_tau1.png", "Fig. 10: slew torque tau1"),
+    ("fig10_tau1.png", "Fig. 10: slew torque τ1"),
     ("fig11_F4.png", "Fig. 11: cylinder-1 force F4"),
     ("fig12_F7.png", "Fig. 12: cylinder-2 force F7"),
+)
+#: Figures that are not in the paper.
+EXTRA_FIGURES: Tuple[Tuple[str, str], ...] = (
+    ("roundtrip_error.png", "Round trip: forward dynamics under the inverse-dynamics forces of the path"),
 )
 
 _DPI = 110
@@ -85,6 +89,7 @@ def write_all(r: PaperResults, out_dir: str) -> List[str]:
     ]
     for j, (name, _) in enumerate(FIGURES[8:]):
         paths.append(_fig_force(plt, r, out_dir, j, name))
+    paths.append(_fig_roundtrip(plt, r, out_dir))
     return paths
 
 
@@ -105,8 +110,10 @@ def _fig03(plt: Any, r: PaperResults, out: str) -> str:
     ax = fig.add_subplot(projection="3d")
     E = r.E
     ax.plot(E[:, 0], E[:, 1], E[:, 2], color="C0", lw=2, label="path of E, t = 0 … 10 s")
-    ax.scatter(*E[0], color="green", s=40, label=f"t = 0: ({E[0, 0]:.3f}, {E[0, 1]:.3f}, {E[0, 2]:.3f}) m")
-    ax.scatter(*E[-1], color="red", s=40, label=f"t = {r.t[-1]:g} s: ({E[-1, 0]:.3f}, {E[-1, 1]:.3f}, {E[-1, 2]:.3f}) m")
+    ax.plot(E[:, 0], E[:, 1], 0.0 * E[:, 2], color="C0", lw=1, ls=":", label="its shadow on the floor z = 0")
+    fmt = lambda p: ", ".join(f"{v + 0.0:.3f}" for v in p)  # noqa: E731  (+0.0: no "-0.000")
+    ax.scatter(*E[0], color="green", s=40, label=f"t = 0: ({fmt(E[0])}) m")
+    ax.scatter(*E[-1], color="red", s=40, label=f"t = {r.t[-1]:g} s: ({fmt(E[-1])}) m")
     l1 = float(r.params["l1"])
     ax.plot([0, 0], [0, 0], [0, l1], color="0.4", lw=4, label="column (slew axis z)")
     ax.set_xlabel("x (m)")
@@ -322,3 +329,24 @@ def _fig_force(plt: Any, r: PaperResults, out: str, j: int, name: str) -> str:
     ax.legend()
     fig.tight_layout()
     return _save(fig, out, name)
+
+
+def _fig_roundtrip(plt: Any, r: PaperResults, out: str) -> str:
+    rt = r.roundtrip
+    n = min(len(rt.t), len(r.roundtrip_q_path))
+    err = np.abs(rt.q[:n] - r.roundtrip_q_path[:n])
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for j, (lab, unit) in enumerate((("θ1", "rad"), ("d4", "m"), ("d7", "m"))):
+        ax.semilogy(rt.t[:n], np.maximum(err[:, j], 1e-17), lw=1.6, label=f"{lab} ({unit})")
+    lam = r.numbers.get("roundtrip_growth_rate_per_s")
+    if lam:
+        ax.text(0.02, 0.95, f"error grows ≈ exp({lam:.2f} t / s): the path is unstable open loop",
+                transform=ax.transAxes, va="top", fontsize=9)
+    if rt.event:
+        ax.axvline(rt.t_final, color="k", ls="-.", lw=1, label=f"{rt.event} at t = {rt.t_final:.3f} s")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("|q_sim − q_path| (rad or m)")
+    ax.set_title(EXTRA_FIGURES[0][1], fontsize=10)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return _save(fig, out, EXTRA_FIGURES[0][0])

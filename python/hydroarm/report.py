@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .analysis import CASE_MASSES, CASE_MASSLESS, CYLINDER_MASSES, PaperResults
-from .figures import FIGURES
+from .analysis import CASE_MASSES, CASE_MASSLESS, PaperResults
+from .figures import EXTRA_FIGURES, FIGURES
 
 __all__ = ["CSV_FILES", "EXTRA_CSV_FILES", "REPORT_FILE", "PARAMS_FILE", "write_csv", "write_all_csv", "write_report"]
 
@@ -137,7 +137,7 @@ def _g(x: Optional[float], digits: int = 6) -> str:
 
 
 def _vec(v: Sequence[float], digits: int = 8) -> str:
-    return "(" + ", ".join(_g(float(x), digits) for x in v) + ")"
+    return "(" + ", ".join(_g(float(x) + 0.0, digits) for x in v) + ")"  # + 0.0: no "-0"
 
 
 _UNITS = {
@@ -277,11 +277,29 @@ def write_report(
     add("### Inverse → forward round trip")
     add("")
     rt = r.roundtrip
-    add(f"Forward dynamics with τ(t) = inverse_dynamics(q(t), q̇(t), q̈(t)) of the path, started on the path, "
-        f"ran to t = {_g(rt.t_final, 6)} s" + (f" (ended by `{rt.event}`)" if rt.event else "") + ":")
+    add(f"Forward dynamics with τ(t) = inverse_dynamics(q(t), q̇(t), q̈(t)) of the §2.2 path (evaluated inside "
+        f"the forces callable at each time), started on the path, asked to run to t = 10 s; it ran to "
+        f"t = {_g(rt.t_final, 6)} s" + (f" and was ended by `{rt.event}`" if rt.event else "") + ".")
     add("")
-    add(f"- max |q_sim − q_path| = **{_g(N['roundtrip_error_max'], 3)}** (θ1 {_g(N['roundtrip_error_theta1_rad'], 3)} rad, "
-        f"d4 {_g(N['roundtrip_error_d4_m'], 3)} m, d7 {_g(N['roundtrip_error_d7_m'], 3)} m).")
+    add(f"- max |q_sim − q_path| over the run: **{_g(N['roundtrip_error_max'], 3)}** "
+        f"(θ1 {_g(N['roundtrip_error_theta1_rad'], 3)} rad, d4 {_g(N['roundtrip_error_d4_m'], 3)} m, "
+        f"d7 {_g(N['roundtrip_error_d7_m'], 3)} m).")
+    within = N.get("roundtrip_error_within") or {}
+    parts = [f"[0, {h:g}] s: {_g(v, 3)}" for h, v in within.items() if v is not None]
+    if parts:
+        add("- max |q_sim − q_path| over " + "; ".join(parts) + ".")
+    if N.get("roundtrip_t_error_above_1e-6_s") is not None:
+        add(f"- The error first exceeds 1e-6 at t = {_g(N['roundtrip_t_error_above_1e-6_s'], 4)} s.")
+    lam = N.get("roundtrip_growth_rate_per_s")
+    add(
+        "- Why it grows: forces that depend on time only (no feedback) hold the arm on the path only as an "
+        "unstable motion — a cylinder that pushes with a set force against a gravity-loaded linkage has "
+        "negative stiffness, so any deviation (the integrator's local error, rounding) grows about "
+        "exponentially"
+        + (f", here like exp({lam:.2f} t/s) (least-squares fit of the logged error)" if lam else "")
+        + ". The round trip checks that inverse and forward dynamics agree while the deviation is small; "
+        "holding the path for 10 s takes feedback, which the paper does not have either."
+    )
     if rt.crossings:
         add("- Crossings recorded on the way: " + ", ".join(
             f"`{c.name}` at t = {_g(c.t, 4)} s ({c.direction_word})" for c in rt.crossings) + ".")
@@ -291,7 +309,7 @@ def write_report(
     add("## Figures")
     add("")
     have = set(figures)
-    for name, caption in FIGURES:
+    for name, caption in FIGURES + EXTRA_FIGURES:
         if name in have:
             add(f"![{caption}]({name})")
             add("")
@@ -346,7 +364,7 @@ def write_report(
     add("|---|---|")
     add(f"| `{REPORT_FILE}` | this report |")
     add(f"| `{PARAMS_FILE}` | the arm's parameters (hydroarm parameter file) |")
-    for name, caption in FIGURES:
+    for name, caption in FIGURES + EXTRA_FIGURES:
         if name in have:
             add(f"| `{name}` | {caption} |")
     for name, (_, caption) in zip(CSV_FILES, FIGURES):
