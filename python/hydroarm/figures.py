@@ -197,11 +197,11 @@ def _fig_config(plt: Any, r: PaperResults, out: str, which: int) -> str:
             u = (b - a) / max(np.linalg.norm(b - a), 1e-12)
             return (b - length * u, b) if from_end else (a, a + length * u)
 
-        # column
+        # column; boom B-H-C-F and arm F-G-E (in the top view all of them lie
+        # on one line: the arm is drawn wide beneath, the boom narrower on top)
         seg(base, P2["B"], color="0.35", lw=9, label="column (link 1)")
-        # boom B-H-C-F and arm F-G-E
-        seg(P2["B"], P2["F"], color="C0", lw=7, label="boom (link 2)")
-        seg(P2["F"], P2["E"], color="C2", lw=6, label="arm (link 5)")
+        seg(P2["F"], P2["E"], color="C2", lw=6 if planar else 10, zorder=1, label="arm (link 5)")
+        seg(P2["B"], P2["F"], color="C0", lw=7 if planar else 5, zorder=2, label="boom (link 2)")
         if planar:
             # cylinders, barrel (thick) and rod (thin) drawn along their axis
             b1 = along(P2["A"], P2["C"], float(P["l3"]))
@@ -215,8 +215,8 @@ def _fig_config(plt: Any, r: PaperResults, out: str, which: int) -> str:
             seg(*r1, color="0.15", lw=2.5, zorder=4, label="cylinder rods (links 4, 7)")
             seg(*r2, color="0.15", lw=2.5, zorder=4)
         else:
-            seg(P2["A"], P2["C"], color="C1", lw=4, label="cylinder 1 (A-C)")
-            seg(P2["H"], P2["G"], color="C1", lw=4, label="cylinder 2 (H-G)")
+            seg(P2["A"], P2["C"], color="C1", lw=2, zorder=3, label="cylinders (A-C, H-G)")
+            seg(P2["H"], P2["G"], color="C1", lw=2, zorder=3)
         for k, v in P2.items():
             if k == "E":
                 ax.plot(*v, marker="*", ms=14, color="C3", zorder=5)
@@ -240,9 +240,14 @@ def _fig_config(plt: Any, r: PaperResults, out: str, which: int) -> str:
         bx.annotate(k, top[k], xytext=(6, 6), textcoords="offset points", fontsize=11, weight="bold")
     bx.annotate("O (slew axis)", (0, 0), xytext=(6, -14), textcoords="offset points", fontsize=9)
     reach = max(float(np.max(np.abs(np.array(list(top.values()))))), 0.2) * 1.25
-    er = np.array([np.cos(th1), np.sin(th1)]) * reach * 0.6
-    bx.annotate("", xy=er, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="C4"))
-    bx.annotate("$e_r$", er, xytext=(4, 4), textcoords="offset points", color="C4")
+    # the slew angle: from the x axis to the arm plane's axis e_r
+    rr = 0.3 * reach
+    bx.plot([0, 1.5 * rr], [0, 0], color="C4", lw=1, ls="--")
+    arc = np.linspace(0.0, th1, 60)
+    bx.plot(rr * np.cos(arc), rr * np.sin(arc), color="C4", lw=1.2)
+    mid = 0.5 * th1
+    bx.annotate(f"θ1 = {np.degrees(th1):.1f}°", (rr * np.cos(mid), rr * np.sin(mid)), xytext=(6, 4),
+                textcoords="offset points", color="C4", fontsize=9)
     bx.set_xlim(-reach, reach)
     bx.set_ylim(-reach, reach)
     bx.set_aspect("equal")
