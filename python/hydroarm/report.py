@@ -291,7 +291,15 @@ def write_report(
     if N.get("roundtrip_t_error_above_1e-6_s") is not None:
         add(f"- The error first exceeds 1e-6 at t = {_g(N['roundtrip_t_error_above_1e-6_s'], 4)} s.")
     lam = N.get("roundtrip_growth_rate_per_s")
-    add(
+    grows = rt.event is not None or not (N["roundtrip_error_max"] < 1e-6)
+    if not grows:
+        add("- Inverse and forward dynamics agree: started on the path, the arm driven by the path's own "
+            "inverse-dynamics forces stays on it over the whole 10 s. Open loop the path is unstable (a "
+            "deviation would grow about exponentially"
+            + (f", here like exp({lam:.2f} t/s), fitted to the logged error" if lam else "")
+            + "), so this also says how small the integrator's error is on this path.")
+    else:
+        add(
         "- Why it grows: forces that depend on time only (no feedback) hold the arm on the path only as an "
         "unstable motion — a cylinder that pushes with a set force against a gravity-loaded linkage has "
         "negative stiffness, so any deviation (the integrator's local error, rounding) grows about "
@@ -299,7 +307,7 @@ def write_report(
         + (f", here like exp({lam:.2f} t/s) (least-squares fit of the logged error)" if lam else "")
         + ". The round trip checks that inverse and forward dynamics agree while the deviation is small; "
         "holding the path for 10 s takes feedback, which the paper does not have either."
-    )
+        )
     if rt.crossings:
         add("- Crossings recorded on the way: " + ", ".join(
             f"`{c.name}` at t = {_g(c.t, 4)} s ({c.direction_word})" for c in rt.crossings) + ".")
