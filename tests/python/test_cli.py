@@ -236,7 +236,7 @@ def test_report_has_the_key_numbers(paper_run):
     assert m and float(m.group(1)) == pytest.approx(T_DEAD, abs=2e-3)
     assert "`d4_min` at t = 0 s" in text and "`d7_min` at t = 0 s" in text
     assert re.search(r"max \|q_ik − q_input\| over the path: \*\*[0-9.e+-]+\*\*", text)
-    assert re.search(r"max \|q_sim − q_path\| = \*\*[0-9.e+-]+\*\*", text)
+    assert re.search(r"max \|q_sim − q_path\| over the run: \*\*[0-9.e+-]+\*\*", text)
     # peak forces per mass case and the change in %, as computed from the CSVs
     _, F4 = numeric(out / "fig11_F4.csv")
     p0, p1 = np.max(np.abs(F4[:, 1])), np.max(np.abs(F4[:, 2]))
@@ -276,7 +276,7 @@ def test_params_file_changes_the_numbers(paper_run, tmp_path):
 def test_ik_subcommand():
     t = np.array([0.0, 4.0, 9.5])
     P = paper.ik_path(t)
-    text = "x,y,z\n" + "".join(",".join(repr(v) for v in p) + "\n" for p in P)
+    text = "x,y,z\n" + "".join(",".join("%.17g" % v for v in p) + "\n" for p in P)
     rc, out, err = run_cli("ik", stdin=text)
     assert rc == 0, err
     header, body = out.splitlines()[0].split(","), out.splitlines()[1:]
