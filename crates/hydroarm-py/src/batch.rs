@@ -63,7 +63,7 @@ impl<'py> Input<'py> {
         View {
             data: self.array.as_slice().expect("checked C-contiguous"),
             width: self.width,
-            stride: if self.rows.map_or(true, |n| n == 1) { 0 } else { self.width },
+            stride: if self.rows.is_none_or(|n| n == 1) { 0 } else { self.width },
         }
     }
 }
@@ -72,7 +72,7 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
     if let Ok(dtype) = obj.getattr("dtype") {
         format!("an array of dtype {dtype}")
     } else {
-        format!("{}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into()))
+        obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
     }
 }
 
@@ -233,7 +233,7 @@ where
             match h.join() {
                 Ok(Ok(())) => {}
                 Ok(Err((i, e))) => {
-                    if first.as_ref().map_or(true, |(j, _)| i < *j) {
+                    if first.as_ref().is_none_or(|(j, _)| i < *j) {
                         first = Some((i, e));
                     }
                 }
