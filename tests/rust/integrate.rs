@@ -28,7 +28,10 @@ fn arenstorf(_t: f64, y: &V4) -> Result<V4, Infallible> {
         y[1] - 2.0 * y[2] - mup * y[1] / d1 - MU * y[1] / d2,
     ))
 }
+// Hairer's published digits, kept as printed.
+#[allow(clippy::excessive_precision)]
 const ARENSTORF_T: f64 = 17.0652165601579625588917206249;
+#[allow(clippy::excessive_precision)]
 fn arenstorf_y0() -> V4 {
     V4::new(0.994, 0.0, 0.0, -2.00158510637908252240537862224)
 }

@@ -301,3 +301,43 @@ fn invalid_starts_and_options_are_errors() {
         Err(Error::NonFinite { name: "t_span", .. })
     ));
 }
+
+#[test]
+fn computed_torque_at_1_khz_converges_onto_the_path() {
+    // The loop of examples/computed_torque.rs over 1 s: inverse-dynamics
+    // feedforward with PD feedback (ωn = 20 rad/s, critically damped),
+    // zero-order hold at 1 kHz, the plant integrated by the stepper between
+    // ticks. From 5 cm / 0.05 rad off the path, the error ~ e0 (1 + ωn t)
+    // e^(−ωn t) falls below 1e-6 within 1 s.
+    use hydroarm::integrate::{Dopri5, Options};
+    use hydroarm::simulate::{split, state, State};
+    let arm = Arm::default();
+    let (dt, wn) = (1e-3, 20.0);
+    let (q_path0, _, _) = paper::fk_inputs(0.0);
+    let mut plant = Dopri5::new(0.0, state(&(q_path0 + Vector3::new(0.05, 0.02, 0.03)), &Vector3::zeros()), dt, &Options::with_tolerances(1e-10, 1e-12)).unwrap();
+    let mut err = Vec::new();
+    for k in 0..1000 {
+        let t = k as f64 * dt;
+        let (q, qd) = split(plant.y());
+        let (q_d, qd_d, qdd_d) = paper::fk_inputs(t);
+        let (e, ed) = (q_d - q, qd_d - qd);
+        err.push(e.amax());
+        let tau = arm.inverse_dynamics(&q, &qd, &(qdd_d + e * (wn * wn) + ed * (2.0 * wn))).unwrap();
+        let y = *plant.y();
+        plant.restart(t, y, (k + 1) as f64 * dt).unwrap();
+        let mut rhs = |_t: f64, y: &State| {
+            let (q, qd) = split(y);
+            arm.forward_dynamics(&q, &qd, &tau).map(|qdd| state(&qd, &qdd))
+        };
+        while !plant.is_finished() {
+            plant.step(&mut rhs).unwrap();
+        }
+    }
+    let final_err = (paper::fk_inputs(1.0).0 - split(plant.y()).0).amax();
+    // The continuous-time law at t = 0.5 s for the largest offset, 0.05 rad:
+    // 2.5e-5; the 1 ms hold changes it by ~10 %.
+    let predicted = 0.05 * (1.0 + wn * 0.5) * (-wn * 0.5f64).exp();
+    eprintln!("computed torque: error {:.2e} at 0.5 s (continuous-time law {predicted:.2e}), {final_err:.2e} at 1 s", err[500]);
+    assert!((err[500] / predicted - 1.0).abs() < 0.2, "{} vs {predicted}", err[500]);
+    assert!(final_err < 1e-6, "{final_err}");
+}

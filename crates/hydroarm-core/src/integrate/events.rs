@@ -37,10 +37,13 @@ impl Direction {
     }
 }
 
+/// A boxed event function g(t, y).
+type EventFn<'a, const N: usize> = Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>;
+
 /// What an event watches.
 pub(crate) enum Watch<'a, const N: usize> {
     /// A user function g(t, y).
-    Function(Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>),
+    Function(EventFn<'a, N>),
     /// g = ±(y_index − value).
     Component { index: usize, value: f64, negate: bool },
 }
@@ -61,14 +64,14 @@ impl<'a, const N: usize> Event<'a, N> {
         Event { watch: Watch::Function(Box::new(g)), direction: Direction::Either, terminal: false }
     }
 
-    /// The event g = y[index] − value: component `index` of the state
-    /// crossing `value` (rising when y[index] increases through it).
+    /// The event g = y_index − value: component `index` of the state
+    /// crossing `value` (rising when y_index increases through it).
     ///
     /// Unlike the same function given to [`Event::new`], it is evaluated
-    /// inside a step as (y_old[index] − value) + Δ(θ), the dense output's
+    /// inside a step as (y_old,index − value) + Δ(θ), the dense output's
     /// increment added to the offset, so no digits are lost to cancellation
     /// near the crossing. That matters for a state that leaves the value
-    /// tangentially (y[index] = value with zero rate, as a body released at
+    /// tangentially (y_index = value with zero rate, as a body released at
     /// rest on a limit): the crossing is then located at the start to
     /// rounding, not where the departure first shows in the digits of y.
     /// Panics if `index >= N`.
@@ -77,8 +80,8 @@ impl<'a, const N: usize> Event<'a, N> {
         Event { watch: Watch::Component { index, value, negate: false }, direction: Direction::Either, terminal: false }
     }
 
-    /// The event g = value − y[index] (the mirror of [`Event::component`]:
-    /// the non-negative side is y[index] ≤ value).
+    /// The event g = value − y_index (the mirror of [`Event::component`]:
+    /// the non-negative side is y_index ≤ value).
     /// Panics if `index >= N`.
     pub fn component_below(index: usize, value: f64) -> Self {
         assert!(index < N, "Event::component_below: index {index} out of range for a state of dimension {N}");
@@ -185,13 +188,9 @@ pub(crate) fn locate(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64, tol: f64) 
             width_at_check = b - a;
             since_check = 0;
         }
+        // Keep x inside the bracket by tol/2 (a NaN x becomes a + tol/2).
         let margin = 0.5 * tol;
-        if !(x >= a + margin) {
-            x = a + margin;
-        }
-        if !(x <= b - margin) {
-            x = b - margin;
-        }
+        x = x.max(a + margin).min(b - margin);
         let fx = g(x);
         since_check += 1;
         if side(fx) == old {

@@ -44,8 +44,11 @@ pub struct Options<const N: usize> {
     /// Largest step size allowed (> 0, may be infinite). Default ∞.
     pub max_step: f64,
     /// Smallest step size allowed (≥ 0): an adaptive step that would have to
-    /// be smaller ends the solve with a step-underflow status. The step is
-    /// never allowed below 10 ulp of t either. Default 0.
+    /// be smaller ends the solve with a step-underflow status (a last step
+    /// to the bound may be shorter). The step is never allowed below 10 ulp
+    /// of t either (scipy's and Hairer's floor); near t = 0 that floor is
+    /// negligible, so a tolerance that cannot be met there shows up as
+    /// `max_steps` running out unless `min_step` is set. Default 0.
     pub min_step: f64,
     /// Largest number of accepted steps per run (≥ 1). Default 100 000
     /// (as Hairer's DOPRI5).
@@ -97,6 +100,8 @@ impl<const N: usize> Options<N> {
     }
 
     /// Checks every option; the error names the first bad one and its value.
+    // Negated comparisons are deliberate: they reject NaN too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn validate(&self) -> Result<()> {
         let bad = |name: &'static str, value: f64, requirement: &'static str| Err(Error::InvalidOption { name, value, requirement });
         if !(self.rtol >= 0.0 && self.rtol <= 1.0) {
@@ -111,10 +116,10 @@ impl<const N: usize> Options<N> {
                 return bad("atol", a, "must be > 0 where rtol = 0 (the error scale would be 0)");
             }
         }
-        if let Some(h) = self.first_step {
-            if !(h > 0.0 && h.is_finite()) {
-                return bad("first_step", h, "must be finite and > 0");
-            }
+        if let Some(h) = self.first_step
+            && !(h > 0.0 && h.is_finite())
+        {
+            return bad("first_step", h, "must be finite and > 0");
         }
         if !(self.max_step > 0.0) {
             return bad("max_step", self.max_step, "must be > 0 (infinity allowed)");
@@ -137,10 +142,10 @@ impl<const N: usize> Options<N> {
         if !(self.max_factor > 1.0 && self.max_factor.is_finite()) {
             return bad("max_factor", self.max_factor, "must be finite and > 1");
         }
-        if let Some(h) = self.fixed_step {
-            if !(h > 0.0 && h.is_finite()) {
-                return bad("fixed_step", h, "must be finite and > 0");
-            }
+        if let Some(h) = self.fixed_step
+            && !(h > 0.0 && h.is_finite())
+        {
+            return bad("fixed_step", h, "must be finite and > 0");
         }
         if !(self.event_tol > 0.0 && self.event_tol.is_finite()) {
             return bad("event_tol", self.event_tol, "must be finite and > 0");

@@ -197,8 +197,11 @@ pub struct Ivp<'a, F, E, const N: usize> {
     options: Options<N>,
     t_eval: Option<Vec<f64>>,
     events: Vec<Event<'a, N>>,
-    recoverable: Option<Box<dyn FnMut(&E) -> bool + 'a>>,
+    recoverable: Option<Recoverable<'a, E>>,
 }
+
+/// A boxed predicate on right-hand-side errors.
+type Recoverable<'a, E> = Box<dyn FnMut(&E) -> bool + 'a>;
 
 impl<'a, F, E, const N: usize> Ivp<'a, F, E, N>
 where

@@ -75,6 +75,24 @@ pub enum StepError<E> {
     },
 }
 
+impl<E: core::fmt::Display> core::fmt::Display for StepError<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StepError::Finished { t } => write!(f, "the stepper is at its bound t = {t}"),
+            StepError::Rhs { t, error } => write!(f, "the right-hand side failed at t = {t}: {error}"),
+            StepError::NonFiniteDerivative { t, index } => {
+                write!(f, "the right-hand side returned a non-finite derivative (component {index}) at t = {t}")
+            }
+            StepError::StepUnderflow { t, h, min_step } => {
+                write!(f, "required step size {h:e} is below the minimum {min_step:e} at t = {t}: the tolerance cannot be met")
+            }
+            StepError::MaxSteps { t, max_steps } => write!(f, "max_steps = {max_steps} accepted steps reached at t = {t}"),
+        }
+    }
+}
+
+impl<E: core::fmt::Debug + core::fmt::Display> std::error::Error for StepError<E> {}
+
 /// Why one trial step could not produce a solution value.
 enum TrialFail<E> {
     Rhs { t: f64, error: E },
@@ -313,7 +331,7 @@ impl<const N: usize> Dopri5<N> {
             return None;
         }
         let theta = if t == self.t { 1.0 } else { (t - self.t_old) / self.h_last };
-        if !(theta >= -1e-12 && theta <= 1.0 + 1e-12) {
+        if !(-1e-12..=1.0 + 1e-12).contains(&theta) {
             return None;
         }
         Some(self.dense_theta(theta))
