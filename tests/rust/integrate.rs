@@ -308,6 +308,21 @@ fn event_starting_on_zero_counts_only_when_leaving_the_non_negative_side() {
         .solve()
         .unwrap();
     assert!(up.events.is_empty());
+
+    // Released at rest on the level (y = 1, y' = 0, y'' = −1): y − 1 ≈ −t²/2
+    // is lost in the digits of y for t < ~1e-8. A function event sees the
+    // crossing only there; a component event, evaluated on the increment,
+    // puts it at t0.
+    let fall = |_t: f64, y: &V2| Ok::<_, Infallible>(V2::new(y[1], -1.0));
+    let run = |ev: Event<'static, 2>| Ivp::new(fall, (0.0, 1.0), V2::new(1.0, 0.0)).event(ev).solve().unwrap().events;
+    let by_function = run(Event::new(|_t, y: &V2| y[0] - 1.0));
+    let by_component = run(Event::component(0, 1.0));
+    eprintln!("tangential departure located at {:.1e} (function) and {:.1e} (component)", by_function[0].t, by_component[0].t);
+    assert!(by_function[0].t > 1e-9 && by_function[0].t < 1e-7);
+    assert_eq!((by_component[0].t, by_component[0].sign), (0.0, -1));
+    // And the mirror event: value − y ≥ 0 on the side y ≤ value.
+    let mirrored = run(Event::component_below(0, 1.0));
+    assert!(mirrored.is_empty(), "y ≤ 1 throughout: no crossing");
 }
 
 #[test]
@@ -428,6 +443,8 @@ fn invalid_options_are_errors() {
         Err(Error::NonFinite { name: "y0", index: 0, .. })
     ));
     assert!(matches!(solve_ivp(oscillator, (0.0, f64::INFINITY), V2::zeros(), &d), Err(Error::NonFinite { name: "t_bound", .. })));
+    let e = Ivp::new(oscillator, (0.0, 1.0), V2::new(1.0, 0.0)).event(Event::component(2, 0.0)).solve().unwrap_err();
+    assert!(matches!(e, Error::InvalidOption { name: "event component", value: 2.0, .. }), "{e}");
 }
 
 // ------------------------------------------------------------- the stepper

@@ -74,17 +74,14 @@ impl<'a, const N: usize> Event<'a, N> {
     /// tangentially (y_index = value with zero rate, as a body released at
     /// rest on a limit): the crossing is then located at the start to
     /// rounding, not where the departure first shows in the digits of y.
-    /// Panics if `index >= N`.
+    /// An `index >= N` makes the solve an [`crate::Error::InvalidOption`].
     pub fn component(index: usize, value: f64) -> Self {
-        assert!(index < N, "Event::component: index {index} out of range for a state of dimension {N}");
         Event { watch: Watch::Component { index, value, negate: false }, direction: Direction::Either, terminal: false }
     }
 
     /// The event g = value − y_index (the mirror of [`Event::component`]:
     /// the non-negative side is y_index ≤ value).
-    /// Panics if `index >= N`.
     pub fn component_below(index: usize, value: f64) -> Self {
-        assert!(index < N, "Event::component_below: index {index} out of range for a state of dimension {N}");
         Event { watch: Watch::Component { index, value, negate: true }, direction: Direction::Either, terminal: false }
     }
 
@@ -100,13 +97,31 @@ impl<'a, const N: usize> Event<'a, N> {
         self
     }
 
+    /// Checks a component event's index and value.
+    pub(crate) fn validate(&self) -> crate::Result<()> {
+        if let Watch::Component { index, value, .. } = self.watch {
+            if index >= N {
+                return Err(crate::Error::InvalidOption {
+                    name: "event component",
+                    value: index as f64,
+                    requirement: "must be below the state dimension",
+                });
+            }
+            if !value.is_finite() {
+                return Err(crate::Error::InvalidOption { name: "event value", value, requirement: "must be finite" });
+            }
+        }
+        Ok(())
+    }
+
     /// Evaluates g(t, y).
     #[inline]
     pub fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> f64 {
         match &mut self.watch {
             Watch::Function(f) => f(t, y),
             Watch::Component { index, value, negate } => {
-                let g = y[*index] - *value;
+                // An index out of range (refused by a solve) reads as NaN.
+                let g = y.get(*index).map_or(f64::NAN, |yi| yi - *value);
                 if *negate { -g } else { g }
             }
         }

@@ -264,6 +264,9 @@ where
                 prev = t;
             }
         }
+        for ev in &events {
+            ev.validate()?;
+        }
         let mut never = |_: &E| false;
         let mut recoverable = recoverable;
 
