@@ -58,6 +58,17 @@ fn paper_forward_dynamics_case() {
         assert_eq!(*sim.t.last().unwrap(), sim.t_final);
     }
     eprintln!("  final q = {:?}, |f(s)| ≤ {:.1e}", b.q_final.as_slice(), max_residual(&b));
+
+    // A first step of 0.5 s lands its trial stages past the dead point, out
+    // of loop 2's assembly domain: the step shrinks instead of failing, and
+    // the run ends at the same event.
+    let (q0, qd0) = paper::fd_initial_state();
+    let mut opts = SimOptions::with_tolerances(1e-10, 1e-12);
+    opts.integrator.first_step = Some(0.5);
+    let c = Arm::default().simulate(paper_forces, (0.0, 1.0), q0, qd0, &opts).unwrap();
+    let SimStatus::Stopped { limit: Limit::Loop2DeadPoint, t: tc } = c.status else { panic!("{:?}", c.status) };
+    eprintln!("  with a first step of 0.5 s: {} rejected attempts, dead point at {tc:.12} s", c.n_rejected);
+    assert!(c.n_rejected >= 2 && (tc - tb).abs() < 1e-10, "{} {tc}", c.n_rejected);
     // q̈(0) ≈ (0, −1.243, −2.123) (MODEL.md §6): d(t) ≈ d(0) + q̈ t²/2 early on.
     let t1 = b.t[1];
     let early = (b.q[1] - Vector3::new(0.0, 0.1, 0.1)) * (2.0 / (t1 * t1));

@@ -120,7 +120,8 @@ pub struct Crossing {
     /// tolerance of the crossing.
     pub t: f64,
     /// +1 if the coordinate (θ1, d4, d7 or |sin μ|) was increasing through
-    /// the limit, −1 if decreasing.
+    /// the limit, −1 if decreasing (along the direction of integration,
+    /// should t_span run backwards).
     pub direction: i8,
     /// q there.
     pub q: Vector3,
