@@ -38,8 +38,21 @@ fn hot_paths_do_not_allocate() {
     let bad = [Vector3::new(0.0, 0.3, 0.2), Vector3::new(0.0, 0.5, 0.1), Vector3::new(f64::NAN, 0.1, 0.1)];
     let targets: Vec<Vector3> = (0..=100).map(|k| hydroarm::paper::ik_path(k as f64 * 0.1)).collect();
     let mut path_out = vec![Vector3::zeros(); targets.len()];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let opts = hydroarm::integrate::Options::<6>::with_tolerances(1e-8, 1e-10);
+    let (q0, qd0) = hydroarm::paper::fd_initial_state();
+    let mut stepper = hydroarm::integrate::Dopri5::new(0.0, hydroarm::simulate::state(&q0, &qd0), 0.3, &opts).unwrap();
+    let mut rhs = |t: f64, y: &hydroarm::nalgebra::SVector<f64, 6>| -> Result<hydroarm::nalgebra::SVector<f64, 6>, hydroarm::Error> {
+        let (q, qd) = hydroarm::simulate::split(y);
+        let qdd = arm.forward_dynamics(&q, &qd, &hydroarm::paper::forces(t))?;
+        Ok(hydroarm::simulate::state(&qd, &qdd))
+    };
     let mut sink = 0.0;
+    let before = ALLOCS.load(Ordering::SeqCst);
+    // RK45 steps of the arm, with dense output queries.
+    while !stepper.is_finished() {
+        stepper.step(&mut rhs).unwrap();
+        sink += stepper.dense(stepper.t() - 1e-6).map(|y| y[1]).unwrap_or(0.0);
+    }
     for (q, qd, qdd) in &states {
         let cl = arm.closure(q).unwrap();
         sink += cl.z_velocity(qd).unwrap()[0] + cl.z_acceleration(qd, qdd).unwrap()[0];
