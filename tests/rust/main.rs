@@ -2,5 +2,7 @@
 mod common;
 mod reference;
 mod closure;
+mod integrate;
 mod dynamics;
 mod ik;
+mod simulate;

@@ -15,12 +15,14 @@
 mod arm;
 mod bodies;
 pub mod closure;
+pub mod integrate;
 pub mod dynamics;
 mod error;
 pub mod ik;
 pub mod kinematics;
 pub mod model;
 pub mod params;
+pub mod simulate;
 pub mod paper;
 
 pub use arm::Arm;
