@@ -55,8 +55,9 @@ from __future__ import annotations
 
 import difflib
 import errno
+import math
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, Iterable, List, NamedTuple, Optional, Union
 
 import numpy as np
 
@@ -89,6 +90,11 @@ __all__ = [
     "OptionError",
     "PARAMETER_NAMES",
     "POINT_NAMES",
+    "LIMIT_NAMES",
+    "STROKE_LIMITS",
+    "FORCE_PROFILES",
+    "Simulation",
+    "Crossing",
     "paper",
     "__version__",
 ]
@@ -107,6 +113,101 @@ PARAMETER_NAMES: "tuple[str, ...]" = tuple(_native.Arm.param_names())
 #: (cylinder 1's pivots and the boom pivot), F (arm pivot), G, H (cylinder
 #: 2's pivots) and E (end effector).
 POINT_NAMES: "tuple[str, ...]" = tuple(_native.Arm.point_names())
+
+
+#: Names of every limit of a simulation, in event order (MODEL.md §3):
+#: the six stroke and slew limits, then the two dead points.
+LIMIT_NAMES: "tuple[str, ...]" = tuple(_native.Arm.limit_names())
+
+#: The stroke and slew limits, which ``simulate(terminal=...)`` can make terminal.
+STROKE_LIMITS: "tuple[str, ...]" = tuple(n for n in LIMIT_NAMES if not n.endswith("_dead_point"))
+
+#: Built-in force profiles of :meth:`Arm.simulate`.
+FORCE_PROFILES: "tuple[str, ...]" = tuple(_native.Arm.force_profiles())
+
+
+class Crossing(NamedTuple):
+    """One limit crossing of a simulation (or the dead point that ended it).
+
+    Attributes:
+        name: the limit, e.g. ``"d7_min"`` or ``"loop2_dead_point"`` (:data:`LIMIT_NAMES`).
+        t: when, s (the last time on the old side, within the event tolerance).
+        direction: +1 if the coordinate (theta1, d4, d7, or |sin mu| for a dead
+            point) was increasing through the limit, −1 if decreasing.
+        q: ``(3,)`` there.
+        qd: ``(3,)`` there.
+    """
+
+    name: str
+    t: float
+    direction: int
+    q: np.ndarray
+    qd: np.ndarray
+
+
+class Simulation:
+    """The result of :meth:`Arm.simulate`, in the manner of scipy's ``solve_ivp``.
+
+    Attributes:
+        t: ``(n,)`` output times, s.
+        q: ``(n, 3)`` ``(theta1, d4, d7)`` at the output times.
+        qd: ``(n, 3)`` their rates.
+        energy: dict ``{"kinetic", "potential", "total"}`` of ``(n,)`` arrays, J.
+        residual: ``(n,)`` |f(s)|∞ of the loop-closure equations, m.
+        events: every recorded limit crossing in time order, as :class:`Crossing`.
+        event: ``None``, or the name of the terminal event that ended the run
+            (e.g. ``"loop2_dead_point"``).
+        t_event: when it did, s, or ``None``.
+        status: 0 the end time was reached, 1 a terminal event ended the run,
+            −1 the run failed (see ``reason``, ``message``).
+        reason: ``"completed"``, ``"stopped"``, ``"non_finite_force"``,
+            ``"model_failed"``, ``"non_finite_derivative"``,
+            ``"step_underflow"`` or ``"max_steps_exceeded"``.
+        message: a sentence saying how the run ended.
+        success: ``status >= 0``.
+        t_final, q_final, qd_final: the last time reached and the state there.
+        nfev, n_accepted, n_rejected: force-law evaluations, accepted and
+            rejected steps.
+    """
+
+    __slots__ = (
+        "t", "q", "qd", "energy", "residual", "events", "event", "t_event", "status",
+        "reason", "message", "success", "t_final", "q_final", "qd_final", "nfev",
+        "n_accepted", "n_rejected",
+    )  # fmt: skip
+
+    def __init__(self, raw: Dict[str, Any]) -> None:
+        self.t: np.ndarray = raw["t"]
+        self.q: np.ndarray = raw["q"]
+        self.qd: np.ndarray = raw["qd"]
+        e = raw["energy"]
+        self.energy: Dict[str, np.ndarray] = {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
+        self.residual: np.ndarray = raw["residual"]
+        self.events: List[Crossing] = [Crossing(*c) for c in raw["crossings"]]
+        self.event: Optional[str] = raw["event"]
+        self.t_event: Optional[float] = raw["t_event"]
+        self.reason: str = raw["status"]
+        self.status: int = {"completed": 0, "stopped": 1}.get(self.reason, -1)
+        self.message: str = raw["message"]
+        self.success: bool = raw["success"]
+        self.t_final: float = raw["t_final"]
+        self.q_final: np.ndarray = raw["q_final"]
+        self.qd_final: np.ndarray = raw["qd_final"]
+        self.nfev: int = raw["nfev"]
+        self.n_accepted: int = raw["n_accepted"]
+        self.n_rejected: int = raw["n_rejected"]
+
+    def crossings(self, name: str) -> List[Crossing]:
+        """The recorded crossings of the limit ``name`` (see :data:`LIMIT_NAMES`)."""
+        if name not in LIMIT_NAMES:
+            raise OptionError(f"unknown limit {name!r}; the limits are: {', '.join(LIMIT_NAMES)}")
+        return [c for c in self.events if c.name == name]
+
+    def __repr__(self) -> str:
+        return (
+            f"Simulation(status={self.status}, reason={self.reason!r}, event={self.event!r}, "
+            f"t_final={self.t_final!r}, n={len(self.t)}, events={len(self.events)}, nfev={self.nfev})"
+        )
 
 
 def _check_names(names: "list[str]") -> None:
@@ -575,6 +676,116 @@ class Arm:
         if e.ndim == 1:
             return {"kinetic": float(e[0]), "potential": float(e[1]), "total": float(e[2])}
         return {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
+
+
+    # ---- simulation ---------------------------------------------------
+
+    def simulate(
+        self,
+        q0: Any,
+        qd0: Any,
+        t_end: float,
+        tau: Union[str, Callable[[float, np.ndarray, np.ndarray], Any]],
+        rtol: float = 1e-8,
+        atol: Union[float, Any] = 1e-10,
+        t_eval: Optional[Any] = None,
+        terminal: Union[None, bool, str, Iterable[str]] = None,
+        *,
+        t0: float = 0.0,
+        max_step: float = math.inf,
+        min_step: float = 0.0,
+        first_step: Optional[float] = None,
+        max_steps: int = 100_000,
+        fixed_step: Optional[float] = None,
+    ) -> "Simulation":
+        """Integrates the forward dynamics from ``(q0, qd0)`` over ``[t0, t_end]``.
+
+        Dormand–Prince 5(4) with error control in the manner of scipy's
+        ``solve_ivp`` (RMS norm, ``scale = atol + max(|y|, |y_new|)·rtol``) on
+        the state ``y = (q, qd)``; the loops are closed in closed form at every
+        evaluation, so nothing drifts. Each time a coordinate crosses a stroke
+        or slew limit (``theta1_min``, ``theta1_max``, ``d4_min``, ``d4_max``,
+        ``d7_min``, ``d7_max``), leaving or re-entering, the crossing is
+        recorded in :attr:`Simulation.events`; it ends the run only if
+        ``terminal`` names it. A loop's dead point (``loop1_dead_point``,
+        ``loop2_dead_point``: |sin mu| falls to the margin) always ends the
+        run, at the located time; the run never integrates through it.
+
+        Args:
+            q0: ``(3,)``: ``(theta1 rad, d4 m, d7 m)`` at ``t0``.
+            qd0: ``(3,)``: ``(rad/s, m/s, m/s)`` at ``t0``.
+            t_end: end time, s.
+            tau: the force law, a callable ``tau(t, q, qd)`` returning
+                ``(tau1 N·m, F4 N, F7 N)`` (``q``, ``qd``: fresh ``(3,)``
+                arrays), or the name of a built-in profile: ``"paper"`` (the
+                paper's forward-dynamics forces, :func:`hydroarm.paper.forces`)
+                or ``"zero"``. A built-in profile runs without the GIL. An
+                exception raised by the callable ends the run and propagates
+                unchanged. A NaN or infinite force ends it with status
+                ``"non_finite_force"``.
+            rtol: relative tolerance, in [0, 1].
+            atol: absolute tolerance, a number or 6 numbers (per component of
+                ``(q, qd)``: rad, m, m, rad/s, m/s, m/s).
+            t_eval: ``(M,)`` output times within the span, increasing; by
+                default every accepted step is an output point.
+            terminal: which stroke and slew limits end the run: ``True`` for
+                all six, a name or a list of names, ``None``/``False`` for none.
+            t0: start time, s.
+            max_step, min_step, first_step: step-size bounds and the first
+                step (s); by default unbounded, 0 and chosen automatically. A
+                step that would have to fall below ``min_step`` ends the run
+                with status ``"step_underflow"``.
+            max_steps: budget of accepted steps (status ``"max_steps_exceeded"``).
+            fixed_step: a fixed step size (s) without error control, for
+                convergence studies.
+
+        Returns:
+            A :class:`Simulation`.
+
+        Raises:
+            InputError, ClosureError, DeadPointError: an invalid initial
+                state (non-finite, out of the assembly domain, at a dead point).
+            OptionError: an invalid option or limit name, or an unknown
+                profile name.
+            TypeError: ``tau`` is neither callable nor a profile name, or
+                returns something that is not 3 numbers.
+        """
+        q0 = as_real_array(q0, "q0")
+        qd0 = as_real_array(qd0, "qd0")
+        for name, a in (("q0", q0), ("qd0", qd0)):
+            if a.shape != (3,):
+                raise InputError(f"{name} must have shape (3,), got {a.shape}")
+        if terminal is None or terminal is False:
+            names: List[str] = []
+        elif terminal is True:
+            names = list(STROKE_LIMITS)
+        elif isinstance(terminal, str):
+            names = [terminal]
+        else:
+            names = list(terminal)
+        atol_list = [float(x) for x in np.atleast_1d(as_real_array(atol, "atol"))]
+        te = None
+        if t_eval is not None:
+            te_arr = as_real_array(t_eval, "t_eval")
+            if te_arr.ndim != 1:
+                raise InputError(f"t_eval must be a 1-D array of times, got shape {te_arr.shape}")
+            te = te_arr.tolist()
+        raw = self._native.simulate(
+            q0,
+            qd0,
+            (float(t0), float(t_end)),
+            tau,
+            rtol=float(rtol),
+            atol=atol_list,
+            t_eval=te,
+            terminal=names,
+            max_step=float(max_step),
+            min_step=float(min_step),
+            first_step=None if first_step is None else float(first_step),
+            max_steps=int(max_steps),
+            fixed_step=None if fixed_step is None else float(fixed_step),
+        )
+        return Simulation(raw)
 
 
 def _arm_from_params(params: Dict[str, Any]) -> Arm:

@@ -7,7 +7,7 @@ converts lists and other dtypes first.
 """
 
 from os import PathLike
-from typing import Dict, List, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -109,6 +109,28 @@ class Arm:
     def coriolis(self, q: _F64, qd: _F64) -> _F64: ...
     def gravity(self, q: _F64) -> _F64: ...
     def energy(self, q: _F64, qd: _F64) -> _F64: ...
+    # simulation
+    def simulate(
+        self,
+        q0: _F64,
+        qd0: _F64,
+        t_span: Tuple[float, float],
+        tau: Union[str, Callable[[float, _F64, _F64], Any]],
+        *,
+        rtol: float,
+        atol: List[float],
+        t_eval: Optional[List[float]] = None,
+        terminal: List[str] = ...,
+        max_step: float = ...,
+        min_step: float = 0.0,
+        first_step: Optional[float] = None,
+        max_steps: int = 100000,
+        fixed_step: Optional[float] = None,
+    ) -> Dict[str, Any]: ...
+    @staticmethod
+    def limit_names() -> List[str]: ...
+    @staticmethod
+    def force_profiles() -> List[str]: ...
 
 def paper_fk_inputs(t: _F64) -> _F64: ...
 def paper_ik_path(t: _F64) -> _F64: ...

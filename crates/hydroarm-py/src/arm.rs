@@ -387,4 +387,61 @@ impl PyArm {
         let flat: Vec<f64> = out.iter().flat_map(|q| q.iter().copied()).collect();
         numpy::PyArray1::from_vec(py, flat).reshape([n, 3])
     }
+
+    // ---- simulation -------------------------------------------------
+
+    /// Simulates from (q0, q̇0) over t_span under `tau`; returns a dict.
+    #[pyo3(signature = (q0, qd0, t_span, tau, *, rtol, atol, t_eval=None, terminal=Vec::new(),
+                        max_step=f64::INFINITY, min_step=0.0, first_step=None, max_steps=100_000, fixed_step=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        q0: &Bound<'py, PyAny>,
+        qd0: &Bound<'py, PyAny>,
+        t_span: (f64, f64),
+        tau: &Bound<'py, PyAny>,
+        rtol: f64,
+        atol: Vec<f64>,
+        t_eval: Option<Vec<f64>>,
+        terminal: Vec<String>,
+        max_step: f64,
+        min_step: f64,
+        first_step: Option<f64>,
+        max_steps: usize,
+        fixed_step: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let single = |obj: &Bound<'py, PyAny>, name: &'static str| -> PyResult<hydroarm::Vector3> {
+            let inp = Input::new(obj, name, 3)?;
+            if inp.rows().is_some() {
+                return Err(crate::errors::InputError::new_err(format!("{name} must have shape (3,)")));
+            }
+            Ok(inp.view().vec3(0))
+        };
+        let (q0, qd0) = (single(q0, "q0")?, single(qd0, "qd0")?);
+        let options = crate::simulate::RunOptions {
+            rtol,
+            atol,
+            t_eval,
+            terminal,
+            max_step,
+            min_step,
+            first_step,
+            max_steps,
+            fixed_step,
+        };
+        crate::simulate::run(py, &self.arm, q0, qd0, t_span, tau, options)
+    }
+
+    /// Names of the limits, in event order (strokes and slew, then dead points).
+    #[staticmethod]
+    fn limit_names() -> Vec<&'static str> {
+        crate::simulate::limit_names()
+    }
+
+    /// Names of the built-in force profiles of `simulate`.
+    #[staticmethod]
+    fn force_profiles() -> Vec<&'static str> {
+        crate::simulate::PROFILES.to_vec()
+    }
 }

@@ -9,6 +9,7 @@ mod batch;
 mod errors;
 mod paper;
 mod params;
+mod simulate;
 
 use pyo3::prelude::*;
 
