@@ -26,10 +26,15 @@ __all__ = [
     "REQUIRED_API",
     "Crossing",
     "MissingApiError",
+    "PERTURBATION",
     "PaperResults",
     "missing_api",
     "run",
 ]
+
+#: Offset in d7 (m) of the perturbed round trip, which shows how fast a
+#: deviation from the path grows open loop.
+PERTURBATION = 1e-9
 
 #: Cylinder masses that the paper's first inverse-dynamics case sets to zero.
 CYLINDER_MASSES: Tuple[str, ...] = ("m3", "m4", "m6", "m7")
@@ -91,6 +96,7 @@ class SimRun:
     status: Any
     message: str
     wall_s: float
+    nfev: Optional[int] = None
 
     @property
     def t_final(self) -> float:
@@ -126,6 +132,7 @@ class PaperResults:
     # forward dynamics (Fig. 9)
     fd: SimRun
     fd_sin_mu: np.ndarray
+    fd_z_final: np.ndarray
     fd_q0: np.ndarray
     fd_qd0: np.ndarray
     holding: np.ndarray
@@ -136,6 +143,9 @@ class PaperResults:
     # inverse -> forward round trip
     roundtrip: SimRun
     roundtrip_q_path: np.ndarray
+    # the same, started PERTURBATION m off the path in d7: shows the open-loop instability
+    perturbed: SimRun
+    perturbed_q_path: np.ndarray
     numbers: Dict[str, Any] = field(default_factory=dict)
     timings: Dict[str, float] = field(default_factory=dict)
 
@@ -144,8 +154,18 @@ def _sim_run(arm: Any, res: Any, wall_s: float) -> SimRun:
     t = np.asarray(res.t, dtype=float)
     q = np.asarray(res.q, dtype=float).reshape(-1, 3)
     qd = np.asarray(res.qd, dtype=float).reshape(-1, 3)
+    # With t_eval the output stops at the last output time before the end of
+    # the run; the state where the run ended (e.g. at a dead point) is the
+    # library's t_final, q_final, qd_final: append it.
+    t_final = getattr(res, "t_final", None)
+    if t_final is not None and (len(t) == 0 or float(t_final) > t[-1] + 1e-12):
+        t = np.append(t, float(t_final))
+        q = np.vstack([q, np.asarray(res.q_final, dtype=float).reshape(1, 3)])
+        qd = np.vstack([qd, np.asarray(res.qd_final, dtype=float).reshape(1, 3)])
     crossings = []
     for ev in getattr(res, "events", None) or []:
+        if str(ev.name).endswith("_dead_point"):
+            continue  # the terminal event, kept apart (event, t_event)
         crossings.append(
             Crossing(
                 name=str(ev.name),
@@ -166,6 +186,7 @@ def _sim_run(arm: Any, res: Any, wall_s: float) -> SimRun:
         status=getattr(res, "status", None),
         message=str(getattr(res, "message", "")),
         wall_s=wall_s,
+        nfev=getattr(res, "nfev", None),
     )
 
 
@@ -270,13 +291,13 @@ def run(
     holding = np.asarray(arm.inverse_dynamics(fd_q0, np.zeros(3), np.zeros(3)), dtype=float)
     applied0 = np.asarray(_paper.forces(0.0), dtype=float)
 
-    def paper_forces(tt: float, q: Any, qd: Any) -> np.ndarray:
-        return _paper.forces(tt)
-
     w0 = time.perf_counter()
-    fd_res = arm.simulate(fd_q0, fd_qd0, t_end, paper_forces, rtol=rtol, atol=atol)
+    # "paper": the library's built-in profile of the paper's forces (= paper.forces)
+    fd_t_eval = np.linspace(0.0, t_end, 10 * (int(n) - 1) + 1)  # output every 1 ms by default
+    fd_res = arm.simulate(fd_q0, fd_qd0, t_end, "paper", rtol=rtol, atol=atol, t_eval=fd_t_eval)
     fd = _sim_run(arm, fd_res, time.perf_counter() - w0)
     fd_sin_mu = np.abs(np.sin(np.asarray(arm.transmission_angles(fd.q), dtype=float).reshape(-1, 2)))
+    fd_z_final = np.asarray(arm.closure(fd.q[-1]), dtype=float)
     for c in fd.crossings:
         if c.q is None:
             c.q = _state_at(fd, c.t)
@@ -309,6 +330,11 @@ def run(
     rt_res = arm.simulate(q_in[0], qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
     roundtrip = _sim_run(arm, rt_res, time.perf_counter() - w0)
     rt_q_path = _paper.fk_inputs(roundtrip.t)[0].reshape(-1, 3)
+    q0p = q_in[0] + np.array([0.0, 0.0, PERTURBATION])
+    w0 = time.perf_counter()
+    pt_res = arm.simulate(q0p, qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
+    perturbed = _sim_run(arm, pt_res, time.perf_counter() - w0)
+    pt_q_path = _paper.fk_inputs(perturbed.t)[0].reshape(-1, 3)
     timings["round trip"] = time.perf_counter() - t0
     say(
         "round trip (inverse -> forward dynamics): simulated the path's forces over "
@@ -337,6 +363,7 @@ def run(
         config_z=config_z,
         fd=fd,
         fd_sin_mu=fd_sin_mu,
+        fd_z_final=fd_z_final,
         fd_q0=fd_q0,
         fd_qd0=fd_qd0,
         holding=holding,
@@ -345,6 +372,8 @@ def run(
         case_params=case_params,
         roundtrip=roundtrip,
         roundtrip_q_path=rt_q_path,
+        perturbed=perturbed,
+        perturbed_q_path=pt_q_path,
         timings=timings,
     )
     res.numbers = key_numbers(res)
@@ -390,6 +419,8 @@ def key_numbers(r: PaperResults) -> Dict[str, Any]:
     out["fd_t_final_s"] = r.fd.t_final
     out["fd_q_final"] = r.fd.q[-1].tolist() if len(r.fd.q) else None
     out["fd_sin_mu_final"] = r.fd_sin_mu[-1].tolist() if len(r.fd_sin_mu) else None
+    out["fd_theta2_final_deg"] = float(np.degrees(r.fd_z_final[0]))
+    out["fd_theta5_final_deg"] = float(np.degrees(r.fd_z_final[2]))
     out["fd_status"] = r.fd.status
     out["fd_message"] = r.fd.message
     # inverse dynamics
@@ -408,10 +439,7 @@ def key_numbers(r: PaperResults) -> Dict[str, Any]:
     out["roundtrip_error_theta1_rad"] = float(np.max(err[:, 0])) if n else float("nan")
     out["roundtrip_error_d4_m"] = float(np.max(err[:, 1])) if n else float("nan")
     out["roundtrip_error_d7_m"] = float(np.max(err[:, 2])) if n else float("nan")
-    # Open loop, the path is unstable (constant cylinder forces on a gravity-
-    # loaded linkage): the error grows about exponentially. Quote it over
-    # shorter horizons too, when it first exceeds 1e-6, and its growth rate
-    # (a least-squares fit of log(error) against t, data analysis only).
+    # Quote the error over shorter horizons too, and when it first exceeds 1e-6.
     e = np.max(err, axis=1) if n else np.zeros(0)
     tt = r.roundtrip.t[:n]
     out["roundtrip_error_within"] = {
@@ -419,12 +447,24 @@ def key_numbers(r: PaperResults) -> Dict[str, Any]:
     }
     above = np.nonzero(e > 1e-6)[0]
     out["roundtrip_t_error_above_1e-6_s"] = float(tt[above[0]]) if len(above) else None
-    sel = (e > 1e-9) & (e < 1e-3)
+    # The perturbed run: how a deviation of PERTURBATION grows open loop, and
+    # its rate (least-squares fit of log(deviation) against t while it is
+    # between 10x the perturbation and 1e-2: data analysis only).
+    P = r.perturbed
+    m = min(len(P.t), len(r.perturbed_q_path))
+    dev = np.max(np.abs(P.q[:m] - r.perturbed_q_path[:m]), axis=1)
+    out["perturbation_m"] = PERTURBATION
+    out["perturbed_t_final_s"] = P.t_final
+    out["perturbed_event"] = P.event
+    out["perturbed_deviation_at"] = {
+        h: (float(np.interp(h, P.t[:m], dev)) if m and P.t[m - 1] >= h - 1e-12 else None) for h in (1.0, 2.0, 5.0, 10.0)
+    }
+    out["perturbed_deviation_max"] = float(np.max(dev)) if m else float("nan")
+    sel = (dev > 10 * PERTURBATION) & (dev < 1e-2)
     if np.count_nonzero(sel) >= 10:
-        slope = np.polyfit(tt[sel], np.log(e[sel]), 1)[0]
-        out["roundtrip_growth_rate_per_s"] = float(slope)
+        out["growth_rate_per_s"] = float(np.polyfit(P.t[:m][sel], np.log(dev[sel]), 1)[0])
     else:
-        out["roundtrip_growth_rate_per_s"] = None
+        out["growth_rate_per_s"] = None
     out["roundtrip_crossings"] = [(c.name, c.t, c.direction) for c in r.roundtrip.crossings]
     out["roundtrip_event"] = r.roundtrip.event
     return out

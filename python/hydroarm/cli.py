@@ -272,11 +272,9 @@ def cmd_id(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     return 0
 
 
-def _tau_profile(spec: str) -> Tuple[Callable[[float, Any, Any], Any], str]:
-    from . import paper
-
+def _tau_profile(spec: str) -> Tuple[Any, str]:
     if spec == "paper":
-        return (lambda t, q, qd: paper.forces(t)), "the paper's forces (tau1 = 1.5 sin 2t, F4 = 50(20+t), F7 = 30(20-t))"
+        return "paper", "the paper's forces (tau1 = 1.5 sin 2t, F4 = 50(20+t), F7 = 30(20-t))"
     try:
         v = _floats(spec, 3, "--tau")
     except argparse.ArgumentTypeError as e:
@@ -305,22 +303,26 @@ def cmd_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     hdr = ["t_s", "theta1_rad", "d4_m", "d7_m", "theta1dot_rad_per_s", "d4dot_m_per_s", "d7dot_m_per_s"]
     _write_table(args.output, stdout, hdr, table)
     events = list(getattr(res, "events", None) or [])
+    ev_rows = []  # (name, kind, t, direction)
+    for i, e in enumerate(events):
+        last = i == len(events) - 1
+        kind = "terminal" if (res.event is not None and last and str(e.name) == str(res.event)) else "crossing"
+        ev_rows.append((str(e.name), kind, float(e.t), int(e.direction)))
+    if res.event is not None and not any(k == "terminal" for _, k, _, _ in ev_rows):
+        ev_rows.append((str(res.event), "terminal", float(res.t_event), 0))
     if args.events:
-        rows = [[e.name, "crossing", "%.15g" % e.t, "%+d" % int(e.direction)] for e in events]
-        if res.event:
-            rows.append([str(res.event), "terminal", "%.15g" % float(res.t_event), "0"])
         try:
             with open(args.events, "w", newline="") as f:
                 f.write("name,kind,t_s,direction\n")
-                f.writelines(",".join(r) + "\n" for r in rows)
+                f.writelines(f"{n},{k},{t:.15g},{d:+d}\n" for n, k, t, d in ev_rows)
         except OSError as e:
             raise CliError(f"cannot write {args.events}: {e.strerror}") from None
     if not args.quiet:
         stderr.write(f"{PROG} simulate: {words}, from q0 = {tuple(np.asarray(q0).tolist())}, qd0 = {tuple(np.asarray(qd0).tolist())}\n")
-        for e in events:
-            stderr.write(f"{PROG} simulate: crossed {e.name} at t = {e.t:.6g} s (direction {int(e.direction):+d})\n")
-        end = (f"{res.event} at t = {float(res.t_event):.6g} s" if res.event else f"t = {tt[-1]:.6g} s" if len(tt) else "—")
-        stderr.write(f"{PROG} simulate: ended at {end}: {getattr(res, 'message', '')}\n")
+        for n, k, t, d in ev_rows:
+            verb = "crossed" if k == "crossing" else "stopped at"
+            stderr.write(f"{PROG} simulate: {verb} {n} at t = {t:.6g} s (direction {d:+d})\n")
+        stderr.write(f"{PROG} simulate: {getattr(res, 'message', '')}\n")
     status = getattr(res, "status", 0)
     return 1 if isinstance(status, (int, np.integer)) and status < 0 else 0
 

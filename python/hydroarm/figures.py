@@ -337,21 +337,25 @@ def _fig_force(plt: Any, r: PaperResults, out: str, j: int, name: str) -> str:
 
 
 def _fig_roundtrip(plt: Any, r: PaperResults, out: str) -> str:
-    rt = r.roundtrip
-    n = min(len(rt.t), len(r.roundtrip_q_path))
-    err = np.abs(rt.q[:n] - r.roundtrip_q_path[:n])
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for j, (lab, unit) in enumerate((("θ1", "rad"), ("d4", "m"), ("d7", "m"))):
-        ax.semilogy(rt.t[:n], np.maximum(err[:, j], 1e-17), lw=1.6, label=f"{lab} ({unit})")
-    lam = r.numbers.get("roundtrip_growth_rate_per_s")
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for sim, path, ls, what in ((r.roundtrip, r.roundtrip_q_path, "-", "started on the path"),
+                                (r.perturbed, r.perturbed_q_path, "--",
+                                 f"started {r.numbers['perturbation_m']:g} m off in d7")):
+        n = min(len(sim.t), len(path))
+        err = np.abs(sim.q[:n] - path[:n])
+        for j, (lab, unit) in enumerate((("θ1", "rad"), ("d4", "m"), ("d7", "m"))):
+            ax.semilogy(sim.t[:n], np.maximum(err[:, j], 1e-17), color=f"C{j}", ls=ls, lw=1.5,
+                        label=f"{lab} ({unit}), {what}")
+        if sim.event:
+            ax.axvline(sim.t_final, color="k", ls="-.", lw=1, label=f"{sim.event} at t = {sim.t_final:.3f} s ({what})")
+    lam = r.numbers.get("growth_rate_per_s")
     if lam:
-        ax.text(0.02, 0.95, f"error grows ≈ exp({lam:.2f} t / s): the path is unstable open loop",
-                transform=ax.transAxes, va="top", fontsize=9)
-    if rt.event:
-        ax.axvline(rt.t_final, color="k", ls="-.", lw=1, label=f"{rt.event} at t = {rt.t_final:.3f} s")
+        ax.text(0.02, 0.97, f"open loop, a deviation grows ≈ exp({lam:.2f} t/s)", transform=ax.transAxes,
+                va="top", fontsize=9)
+    ax.set_ylim(1e-17, 10)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("|q_sim − q_path| (rad or m)")
     ax.set_title(EXTRA_FIGURES[0][1], fontsize=10)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
     fig.tight_layout()
     return _save(fig, out, EXTRA_FIGURES[0][0])

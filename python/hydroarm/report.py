@@ -142,7 +142,8 @@ def _vec(v: Sequence[float], digits: int = 8) -> str:
 
 _UNITS = {
     "g": "m/s²", "theta1_min": "rad", "theta1_max": "rad", "d4_min": "m", "d4_max": "m",
-    "d7_min": "m", "d7_max": "m", "dead_point_margin": "1 (bound on |sin μ|)",
+    "d7_min": "m", "d7_max": "m", "dead_point_margin": "1 (a bound on \\|sin μ\\|)",
+    "loop1_mode": "assembly mode", "loop2_mode": "assembly mode",
 }
 
 
@@ -242,6 +243,9 @@ def write_report(
         add("- Stroke/slew-limit crossings:")
         for c in fd.crossings:
             add(f"  - `{c.name}` at t = {_g(c.t, 6)} s, {c.direction_word} (direction {c.direction:+d})")
+        add("  A stroke that leaves its travel would, in the machine, bottom out the cylinder; the model holds "
+            "past the travel (the limits are the cylinders', not the equations'), so the crossings are recorded "
+            "and the run goes on.")
     else:
         add("- No stroke or slew limit was crossed.")
     if fd.event:
@@ -249,11 +253,12 @@ def write_report(
         s = N.get("fd_sin_mu_final") or [float("nan")] * 2
         add(f"- The run ends at **t = {te:.4f} s** at `{fd.event}`: |sin μ1| = {_g(s[0], 4)}, "
             f"|sin μ2| = {_g(s[1], 4)} (dead-point margin {_g(float(P['dead_point_margin']), 4)}), "
-            f"q = {_vec(N['fd_q_final'], 6)}.")
+            f"q = {_vec(N['fd_q_final'], 6)} (rad, m, m), θ2 = {N['fd_theta2_final_deg']:.2f}°, "
+            f"θ5 = {N['fd_theta5_final_deg']:.2f}°.")
     else:
         add(f"- The run reached t = {_g(fd.t_final, 6)} s without a dead point.")
     add(f"- Solver: status {fd.status!r}, message: {fd.message or '—'}; {len(fd.t)} output points, "
-        f"{fd.wall_s * 1e3:.0f} ms.")
+        f"{fd.nfev if fd.nfev is not None else '?'} force evaluations, {fd.wall_s * 1e3:.1f} ms.")
     add("")
 
     add("### Inverse dynamics (Figs. 10–12)")
@@ -267,10 +272,11 @@ def write_report(
         f"m7 = {mm['m7']:g} kg | change from the cylinder masses |")
     add("|---|---|---|---|")
     units = {"tau1": "N·m", "F4": "N", "F7": "N"}
+    sym = {"tau1": "τ1", "F4": "F4", "F7": "F7"}
     for name in ("tau1", "F4", "F7"):
         a0, _, t0 = pk[CASE_MASSLESS][name]
         a1, _, t1 = pk[CASE_MASSES][name]
-        add(f"| max \\|{name}\\| ({units[name]}) | {_g(a0, 6)} at t = {_g(t0, 3)} s | {_g(a1, 6)} at t = "
+        add(f"| max \\|{sym[name]}\\| ({units[name]}) | {_g(a0, 6)} at t = {_g(t0, 3)} s | {_g(a1, 6)} at t = "
             f"{_g(t1, 3)} s | {ch[name]:+.1f} % |")
     add("")
 
@@ -290,28 +296,25 @@ def write_report(
         add("- max |q_sim − q_path| over " + "; ".join(parts) + ".")
     if N.get("roundtrip_t_error_above_1e-6_s") is not None:
         add(f"- The error first exceeds 1e-6 at t = {_g(N['roundtrip_t_error_above_1e-6_s'], 4)} s.")
-    lam = N.get("roundtrip_growth_rate_per_s")
-    grows = rt.event is not None or not (N["roundtrip_error_max"] < 1e-6)
-    if not grows:
-        add("- Inverse and forward dynamics agree: started on the path, the arm driven by the path's own "
-            "inverse-dynamics forces stays on it over the whole 10 s. Open loop the path is unstable (a "
-            "deviation would grow about exponentially"
-            + (f", here like exp({lam:.2f} t/s), fitted to the logged error" if lam else "")
-            + "), so this also says how small the integrator's error is on this path.")
-    else:
-        add(
-        "- Why it grows: forces that depend on time only (no feedback) hold the arm on the path only as an "
-        "unstable motion — a cylinder that pushes with a set force against a gravity-loaded linkage has "
-        "negative stiffness, so any deviation (the integrator's local error, rounding) grows about "
-        "exponentially"
-        + (f", here like exp({lam:.2f} t/s) (least-squares fit of the logged error)" if lam else "")
-        + ". The round trip checks that inverse and forward dynamics agree while the deviation is small; "
-        "holding the path for 10 s takes feedback, which the paper does not have either."
-        )
+    lam = N.get("growth_rate_per_s")
+    pd = N.get("perturbed_deviation_at") or {}
+    dev = "; ".join(f"t = {h:g} s: {_g(v, 3)}" for h, v in pd.items() if v is not None)
+    pert = r.perturbed
+    add(f"- The same run started {N['perturbation_m']:g} m off the path in d7: its deviation from the path is "
+        + dev
+        + (f"; that run ends at t = {_g(pert.t_final, 4)} s at `{pert.event}`" if pert.event else "")
+        + ".")
+    if lam:
+        add(f"- Open loop the path is unstable: a deviation grows like exp({lam:.2f} t/s), ×{math.exp(lam):.0f} per "
+            "second (least-squares fit of the logged deviation of the perturbed run). A cylinder that pushes with "
+            "a force set in advance against a gravity-loaded linkage has negative stiffness. That the unperturbed "
+            "run stays on the path shows how small the integrator's error is on this path (θ1, d4, d7 are linear "
+            "in t); holding a path in practice takes feedback, which the paper does not have either.")
     if rt.crossings:
         add("- Crossings recorded on the way: " + ", ".join(
             f"`{c.name}` at t = {_g(c.t, 4)} s ({c.direction_word})" for c in rt.crossings) + ".")
-    add(f"- {rt.wall_s:.2f} s of simulation (the forces callable calls `Arm.inverse_dynamics` at every stage).")
+    add(f"- {rt.wall_s * 1e3:.1f} ms of simulation, {getattr(rt, 'nfev', None) or 'several'} force evaluations "
+        "(the forces callable calls `Arm.inverse_dynamics` at each one).")
     add("")
 
     add("## Figures")

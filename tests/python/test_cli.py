@@ -211,7 +211,7 @@ def test_roundtrip_csv(paper_run):
     header, d = numeric(out / "roundtrip.csv")
     assert d[-1, 0] == pytest.approx(10.0)
     err = np.max(np.abs(d[:, 1:4] - d[:, 4:7]))
-    assert err < 1e-4
+    assert err < 1e-5
     q, _, _ = paper.fk_inputs(d[:, 0])
     np.testing.assert_allclose(d[:, 4:7], q, atol=1e-14)
 
