@@ -242,104 +242,121 @@ def run(
     t_end = float(_paper.T_END)
     t = np.linspace(0.0, t_end, int(n))
 
-    # -- 1. forward kinematics: Figs. 2-4 --------------------------------
-    t0 = time.perf_counter()
-    q_in, qd_in, qdd_in = _paper.fk_inputs(t)
-    z_in = arm.closure(q_in)
-    E = arm.fk(q_in)
-    Edot = arm.ee_velocity(q_in, qd_in)
-    timings["forward kinematics"] = time.perf_counter() - t0
-    say(f"forward kinematics (Figs. 2-4): E(t) and dE/dt at {len(t)} times")
+    stage = [""]
+    try:
+        # -- 1. forward kinematics: Figs. 2-4 --------------------------------
+        stage[0] = "forward kinematics (Figs. 2-4)"
+        t0 = time.perf_counter()
+        q_in, qd_in, qdd_in = _paper.fk_inputs(t)
+        z_in = arm.closure(q_in)
+        E = arm.fk(q_in)
+        Edot = arm.ee_velocity(q_in, qd_in)
+        timings["forward kinematics"] = time.perf_counter() - t0
+        say(f"forward kinematics (Figs. 2-4): E(t) and dE/dt at {len(t)} times")
 
-    # -- 2. inverse kinematics: Figs. 5-6 --------------------------------
-    t0 = time.perf_counter()
-    if default_geometry:
-        ik_target = _paper.ik_path(t)
-        ik_source = "the closed-form path E(t) printed in the paper's §2.3"
-    else:
-        ik_target = E.copy()
-        ik_source = (
-            "the forward-kinematics path of the §2.2 inputs on this arm (the paper's "
-            "closed-form E(t) of §2.3 belongs to the paper's lengths only)"
+        # -- 2. inverse kinematics: Figs. 5-6 --------------------------------
+        stage[0] = "inverse kinematics (Figs. 5-6)"
+        t0 = time.perf_counter()
+        if default_geometry:
+            ik_target = _paper.ik_path(t)
+            ik_source = "the closed-form path E(t) printed in the paper's §2.3"
+        else:
+            ik_target = E.copy()
+            ik_source = (
+                "the forward-kinematics path of the §2.2 inputs on this arm (the paper's "
+                "closed-form E(t) of §2.3 belongs to the paper's lengths only)"
+            )
+        q_ik = arm.ik_path(ik_target)
+        z_ik = arm.closure(q_ik)
+        # The paper's eq. (8) for theta1, evaluated only to show where it fails
+        # (MODEL.md §6): arcsin(A / sqrt(1 + A^2)) with A = y/x, i.e. atan(y/x).
+        with np.errstate(divide="ignore", invalid="ignore"):
+            A = ik_target[:, 1] / ik_target[:, 0]
+            theta1_paper = np.arcsin(A / np.sqrt(1.0 + A * A))
+        timings["inverse kinematics"] = time.perf_counter() - t0
+        say(f"inverse kinematics (Figs. 5-6): {len(t)} points of {('the closed-form' if default_geometry else 'the FK')} path")
+
+        # -- 3. configurations: Figs. 7-8 ------------------------------------
+        stage[0] = "configurations (Figs. 7-8)"
+        t0 = time.perf_counter()
+        configs: Dict[float, Dict[str, np.ndarray]] = {}
+        config_q: Dict[float, np.ndarray] = {}
+        config_z: Dict[float, np.ndarray] = {}
+        for tc, row in ((0.0, 0), (t_end, -1)):
+            qc = q_ik[row]
+            config_q[tc] = qc
+            config_z[tc] = arm.closure(qc)
+            configs[tc] = {k: np.asarray(v, dtype=float) for k, v in arm.points(qc).items()}
+        timings["configurations"] = time.perf_counter() - t0
+        say("configurations (Figs. 7-8): the arm at t = 0 and t = %g s" % t_end)
+
+        # -- 4. forward dynamics: Fig. 9 -------------------------------------
+        stage[0] = "forward dynamics (Fig. 9)"
+        t0 = time.perf_counter()
+        fd_q0, fd_qd0 = _paper.fd_initial_state()
+        holding = np.asarray(arm.inverse_dynamics(fd_q0, np.zeros(3), np.zeros(3)), dtype=float)
+        applied0 = np.asarray(_paper.forces(0.0), dtype=float)
+
+        w0 = time.perf_counter()
+        # "paper": the library's built-in profile of the paper's forces (= paper.forces)
+        fd_t_eval = np.linspace(0.0, t_end, 10 * (int(n) - 1) + 1)  # output every 1 ms by default
+        fd_res = arm.simulate(fd_q0, fd_qd0, t_end, "paper", rtol=rtol, atol=atol, t_eval=fd_t_eval)
+        fd = _sim_run(arm, fd_res, time.perf_counter() - w0)
+        fd_sin_mu = np.abs(np.sin(np.asarray(arm.transmission_angles(fd.q), dtype=float).reshape(-1, 2)))
+        fd_z_final = np.asarray(arm.closure(fd.q[-1]), dtype=float)
+        for c in fd.crossings:
+            if c.q is None:
+                c.q = _state_at(fd, c.t)
+        timings["forward dynamics"] = time.perf_counter() - t0
+        end = f"{fd.event} at t = {fd.t_event:.4f} s" if fd.event else f"t = {fd.t_final:g} s"
+        say(f"forward dynamics (Fig. 9): paper's forces from q(0) = {tuple(fd_q0.tolist())}, ran to {end}")
+
+        # -- 5. inverse dynamics: Figs. 10-12 --------------------------------
+        stage[0] = "inverse dynamics (Figs. 10-12)"
+        t0 = time.perf_counter()
+        arm_massless = arm.replace(**{m: 0.0 for m in CYLINDER_MASSES})
+        tau = {
+            CASE_MASSLESS: np.asarray(arm_massless.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
+            CASE_MASSES: np.asarray(arm.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
+        }
+        case_params = {
+            CASE_MASSLESS: {m: 0.0 for m in CYLINDER_MASSES},
+            CASE_MASSES: {m: float(params[m]) for m in CYLINDER_MASSES},
+        }
+        timings["inverse dynamics"] = time.perf_counter() - t0
+        say(f"inverse dynamics (Figs. 10-12): tau1, F4, F7 at {len(t)} times, two mass cases")
+
+        # -- 6. inverse -> forward round trip --------------------------------
+        stage[0] = "round trip"
+        t0 = time.perf_counter()
+
+        def path_forces(tt: float, q: Any, qd: Any) -> np.ndarray:
+            qp, qdp, qddp = _paper.fk_inputs(tt)
+            return arm.inverse_dynamics(qp, qdp, qddp)
+
+        w0 = time.perf_counter()
+        rt_res = arm.simulate(q_in[0], qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
+        roundtrip = _sim_run(arm, rt_res, time.perf_counter() - w0)
+        rt_q_path = _paper.fk_inputs(roundtrip.t)[0].reshape(-1, 3)
+        q0p = q_in[0] + np.array([0.0, 0.0, PERTURBATION])
+        w0 = time.perf_counter()
+        pt_res = arm.simulate(q0p, qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
+        perturbed = _sim_run(arm, pt_res, time.perf_counter() - w0)
+        pt_q_path = _paper.fk_inputs(perturbed.t)[0].reshape(-1, 3)
+        timings["round trip"] = time.perf_counter() - t0
+        say(
+            "round trip (inverse -> forward dynamics): simulated the path's forces over "
+            f"[0, {roundtrip.t_final:g}] s"
         )
-    q_ik = arm.ik_path(ik_target)
-    z_ik = arm.closure(q_ik)
-    # The paper's eq. (8) for theta1, evaluated only to show where it fails
-    # (MODEL.md §6): arcsin(A / sqrt(1 + A^2)) with A = y/x, i.e. atan(y/x).
-    with np.errstate(divide="ignore", invalid="ignore"):
-        A = ik_target[:, 1] / ik_target[:, 0]
-        theta1_paper = np.arcsin(A / np.sqrt(1.0 + A * A))
-    timings["inverse kinematics"] = time.perf_counter() - t0
-    say(f"inverse kinematics (Figs. 5-6): {len(t)} points of {('the closed-form' if default_geometry else 'the FK')} path")
 
-    # -- 3. configurations: Figs. 7-8 ------------------------------------
-    t0 = time.perf_counter()
-    configs: Dict[float, Dict[str, np.ndarray]] = {}
-    config_q: Dict[float, np.ndarray] = {}
-    config_z: Dict[float, np.ndarray] = {}
-    for tc, row in ((0.0, 0), (t_end, -1)):
-        qc = q_ik[row]
-        config_q[tc] = qc
-        config_z[tc] = arm.closure(qc)
-        configs[tc] = {k: np.asarray(v, dtype=float) for k, v in arm.points(qc).items()}
-    timings["configurations"] = time.perf_counter() - t0
-    say("configurations (Figs. 7-8): the arm at t = 0 and t = %g s" % t_end)
-
-    # -- 4. forward dynamics: Fig. 9 -------------------------------------
-    t0 = time.perf_counter()
-    fd_q0, fd_qd0 = _paper.fd_initial_state()
-    holding = np.asarray(arm.inverse_dynamics(fd_q0, np.zeros(3), np.zeros(3)), dtype=float)
-    applied0 = np.asarray(_paper.forces(0.0), dtype=float)
-
-    w0 = time.perf_counter()
-    # "paper": the library's built-in profile of the paper's forces (= paper.forces)
-    fd_t_eval = np.linspace(0.0, t_end, 10 * (int(n) - 1) + 1)  # output every 1 ms by default
-    fd_res = arm.simulate(fd_q0, fd_qd0, t_end, "paper", rtol=rtol, atol=atol, t_eval=fd_t_eval)
-    fd = _sim_run(arm, fd_res, time.perf_counter() - w0)
-    fd_sin_mu = np.abs(np.sin(np.asarray(arm.transmission_angles(fd.q), dtype=float).reshape(-1, 2)))
-    fd_z_final = np.asarray(arm.closure(fd.q[-1]), dtype=float)
-    for c in fd.crossings:
-        if c.q is None:
-            c.q = _state_at(fd, c.t)
-    timings["forward dynamics"] = time.perf_counter() - t0
-    end = f"{fd.event} at t = {fd.t_event:.4f} s" if fd.event else f"t = {fd.t_final:g} s"
-    say(f"forward dynamics (Fig. 9): paper's forces from q(0) = {tuple(fd_q0.tolist())}, ran to {end}")
-
-    # -- 5. inverse dynamics: Figs. 10-12 --------------------------------
-    t0 = time.perf_counter()
-    arm_massless = arm.replace(**{m: 0.0 for m in CYLINDER_MASSES})
-    tau = {
-        CASE_MASSLESS: np.asarray(arm_massless.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
-        CASE_MASSES: np.asarray(arm.inverse_dynamics(q_in, qd_in, qdd_in), dtype=float),
-    }
-    case_params = {
-        CASE_MASSLESS: {m: 0.0 for m in CYLINDER_MASSES},
-        CASE_MASSES: {m: float(params[m]) for m in CYLINDER_MASSES},
-    }
-    timings["inverse dynamics"] = time.perf_counter() - t0
-    say(f"inverse dynamics (Figs. 10-12): tau1, F4, F7 at {len(t)} times, two mass cases")
-
-    # -- 6. inverse -> forward round trip --------------------------------
-    t0 = time.perf_counter()
-
-    def path_forces(tt: float, q: Any, qd: Any) -> np.ndarray:
-        qp, qdp, qddp = _paper.fk_inputs(tt)
-        return arm.inverse_dynamics(qp, qdp, qddp)
-
-    w0 = time.perf_counter()
-    rt_res = arm.simulate(q_in[0], qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
-    roundtrip = _sim_run(arm, rt_res, time.perf_counter() - w0)
-    rt_q_path = _paper.fk_inputs(roundtrip.t)[0].reshape(-1, 3)
-    q0p = q_in[0] + np.array([0.0, 0.0, PERTURBATION])
-    w0 = time.perf_counter()
-    pt_res = arm.simulate(q0p, qd_in[0], t_end, path_forces, rtol=rtol, atol=atol, t_eval=t)
-    perturbed = _sim_run(arm, pt_res, time.perf_counter() - w0)
-    pt_q_path = _paper.fk_inputs(perturbed.t)[0].reshape(-1, 3)
-    timings["round trip"] = time.perf_counter() - t0
-    say(
-        "round trip (inverse -> forward dynamics): simulated the path's forces over "
-        f"[0, {roundtrip.t_final:g}] s"
-    )
+    except Exception as e:
+        # tag the error with the stage it came from (the CLI says so); the
+        # exception itself goes on unchanged
+        try:
+            e.hydroarm_stage = stage[0]  # type: ignore[attr-defined]
+        except Exception:  # pragma: no cover
+            pass
+        raise
 
     res = PaperResults(
         arm=arm,

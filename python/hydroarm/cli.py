@@ -179,15 +179,15 @@ def cmd_paper(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         require_matplotlib()  # fail before computing anything
     arm = _load_arm(args.params)
     out = args.out
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as e:
-        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
-    if not os.path.isdir(out):
+    if os.path.exists(out) and not os.path.isdir(out):
         raise CliError(f"{out} is not a folder")
 
     res = analysis.run(arm, params_source=_params_source(args.params), n=args.samples,
                        rtol=args.rtol, atol=args.atol, progress=say)
+    try:  # only now: a failed analysis leaves no empty folder behind
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
     arm.to_file(os.path.join(out, report.PARAMS_FILE))
     csvs = report.write_all_csv(res, out)
     say(f"data: {len(csvs)} CSV files")
@@ -300,6 +300,9 @@ def cmd_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     res = arm.simulate(q0, qd0, args.t_end, tau, rtol=args.rtol, atol=args.atol, t_eval=t_eval, terminal=terminal)
     tt = np.asarray(res.t, dtype=float)
     table = np.column_stack([tt, np.asarray(res.q).reshape(-1, 3), np.asarray(res.qd).reshape(-1, 3)])
+    t_final = float(res.t_final)
+    if len(tt) == 0 or t_final > tt[-1] + 1e-12:  # with --dt: the state where the run ended, too
+        table = np.vstack([table, np.r_[t_final, np.asarray(res.q_final), np.asarray(res.qd_final)]])
     hdr = ["t_s", "theta1_rad", "d4_m", "d7_m", "theta1dot_rad_per_s", "d4dot_m_per_s", "d7dot_m_per_s"]
     _write_table(args.output, stdout, hdr, table)
     events = list(getattr(res, "events", None) or [])
@@ -320,8 +323,8 @@ def cmd_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if not args.quiet:
         stderr.write(f"{PROG} simulate: {words}, from q0 = {tuple(np.asarray(q0).tolist())}, qd0 = {tuple(np.asarray(qd0).tolist())}\n")
         for n, k, t, d in ev_rows:
-            verb = "crossed" if k == "crossing" else "stopped at"
-            stderr.write(f"{PROG} simulate: {verb} {n} at t = {t:.6g} s (direction {d:+d})\n")
+            if k == "crossing":
+                stderr.write(f"{PROG} simulate: crossed {n} at t = {t:.6g} s (direction {d:+d})\n")
         stderr.write(f"{PROG} simulate: {getattr(res, 'message', '')}\n")
     status = getattr(res, "status", 0)
     return 1 if isinstance(status, (int, np.integer)) and status < 0 else 0
@@ -403,7 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--t-end", type=_positive, default=10.0, metavar="T", help="end time, s (default 10)")
     sp.add_argument("--tau", default="paper", metavar="paper|TAU1,F4,F7",
                     help="applied forces: 'paper' (default) or constant tau1 (N m), F4 (N), F7 (N)")
-    sp.add_argument("--dt", type=_positive, metavar="DT", help="output step, s (default: the solver's own steps)")
+    sp.add_argument("--dt", type=_positive, metavar="DT",
+                    help="output step, s (default: the solver's own steps); the last row is where the run ended")
     sp.add_argument("--rtol", type=_positive, default=1e-8, help="relative tolerance (default 1e-8)")
     sp.add_argument("--atol", type=_positive, default=1e-10, help="absolute tolerance (default 1e-10)")
     sp.add_argument("--terminal", metavar="NAMES|all",
@@ -445,6 +449,9 @@ def main(argv: Optional[Sequence[str]] = None, *, stdin: Optional[TextIO] = None
         msg = str(e) or type(e).__name__
         if isinstance(e, FileNotFoundError) and e.filename:
             msg = f"no such file: {e.filename}"
+        stage = getattr(e, "hydroarm_stage", None)
+        if stage:
+            msg = f"{stage}: {type(e).__name__}: {msg}"
         stderr.write(f"{PROG} {args.command}: error: {msg}\n")
         return 1
 

@@ -340,6 +340,9 @@ def test_params_subcommand(tmp_path):
         (["paper"], "", 2, "--out"),
         (["paper", "--out", "{tmp}/x", "--params", "{tmp}/missing.toml"], "", 1, "no such file"),
         (["paper", "--out", "{tmp}/x", "--params", "{tmp}/bad.toml"], "", 1, "l11"),
+        (["paper", "--out", "{tmp}/x", "--params", "{tmp}/short.toml"], "", 1,
+         "forward kinematics (Figs. 2-4): ClosureError: state 1: loop 1 cannot close"),
+        (["paper", "--out", "{tmp}/bad.toml"], "", 1, "is not a folder"),
         (["paper", "--out", "{tmp}/x", "--samples", "1"], "", 2, "at least 2"),
         (["ik"], "1,2\n3,4\n", 1, "expected 3 or 4 columns"),
         (["ik"], "x,y,z\n0.1,0.2,abc\n", 1, "line 2"),
@@ -357,6 +360,7 @@ def test_params_subcommand(tmp_path):
 )
 def test_bad_input_exits_nonzero_with_a_message(tmp_path, argv, stdin, code, words):
     (tmp_path / "bad.toml").write_text("l11 = 0.5\n")  # breaks l10 + l11 = l1
+    (tmp_path / "short.toml").write_text("l22 = 0.2\n")  # loop 1 cannot close along the paper's path
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     out, err = io.StringIO(), io.StringIO()
     import contextlib
@@ -366,6 +370,7 @@ def test_bad_input_exits_nonzero_with_a_message(tmp_path, argv, stdin, code, wor
     assert rc == code, err.getvalue()
     assert words in err.getvalue(), err.getvalue()
     assert "Traceback" not in err.getvalue()
+    assert not (tmp_path / "x").exists()  # a failed run leaves no output folder
 
 
 # ------------------------------------------------------- the console script
