@@ -173,14 +173,14 @@ def cmd_paper(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
             stderr.write(f"{PROG} paper: [{k[0]}/{stages}] {line} ({time.perf_counter() - t_start:.2f} s)\n")
             stderr.flush()
 
-    if not args.no_figures:
-        from .figures import require_matplotlib
-
-        require_matplotlib()  # fail before computing anything
     arm = _load_arm(args.params)
     out = args.out
     if os.path.exists(out) and not os.path.isdir(out):
         raise CliError(f"{out} is not a folder")
+    if not args.no_figures:
+        from .figures import require_matplotlib
+
+        require_matplotlib()  # fail before computing anything
 
     res = analysis.run(arm, params_source=_params_source(args.params), n=args.samples,
                        rtol=args.rtol, atol=args.atol, progress=say)

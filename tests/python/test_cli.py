@@ -13,6 +13,7 @@ import re
 import shutil
 import struct
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -21,8 +22,17 @@ import hydroarm
 from hydroarm import paper
 from hydroarm.analysis import CYLINDER_MASSES
 from hydroarm.cli import main
-from hydroarm.figures import FIGURES
+from hydroarm.figures import EXTRA_FIGURES, FIGURES
 from hydroarm.report import CSV_FILES, EXTRA_CSV_FILES, PARAMS_FILE, REPORT_FILE
+
+try:  # the figures need the optional matplotlib (pip install 'hydroarm[figures]')
+    import matplotlib  # noqa: F401
+
+    HAVE_MPL = True
+except ImportError:
+    HAVE_MPL = False
+needs_mpl = pytest.mark.skipif(not HAVE_MPL, reason="matplotlib is not installed (pip install 'hydroarm[figures]')")
+FIG_ARGS = () if HAVE_MPL else ("--no-figures",)
 
 E0 = (-0.43125, 0.0, 1.3136151)  # MODEL.md §6: E at t = 0 on the paper's path
 HOLDING = (0.0, 1194.2755, 1029.2349)  # MODEL.md §6: holding forces at q = (0, 0.1, 0.1)
@@ -59,7 +69,7 @@ def png_size(path):
 @pytest.fixture(scope="module")
 def paper_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    rc, stdout, stderr = run_cli("paper", "--out", str(out))
+    rc, stdout, stderr = run_cli("paper", "--out", str(out), *FIG_ARGS)
     assert rc == 0, stderr
     return out, stdout, stderr
 
@@ -68,16 +78,18 @@ def paper_run(tmp_path_factory):
 
 def test_every_file_written(paper_run):
     out, _, _ = paper_run
-    expected = [f for f, _ in FIGURES] + list(CSV_FILES) + list(EXTRA_CSV_FILES) + [REPORT_FILE, PARAMS_FILE]
+    figures = [f for f, _ in FIGURES + EXTRA_FIGURES] if HAVE_MPL else []
+    expected = figures + list(CSV_FILES) + list(EXTRA_CSV_FILES) + [REPORT_FILE, PARAMS_FILE]
     assert len(FIGURES) == 11 and len(CSV_FILES) == 11
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0, name
 
 
+@needs_mpl
 def test_pngs_are_real_images(paper_run):
     out, _, _ = paper_run
-    for name, _ in FIGURES:
+    for name, _ in FIGURES + EXTRA_FIGURES:
         w, h = png_size(out / name)
         assert w >= 400 and h >= 400, (name, w, h)
 
@@ -85,9 +97,9 @@ def test_pngs_are_real_images(paper_run):
 def test_progress_line_per_stage(paper_run):
     _, stdout, stderr = paper_run
     lines = [ln for ln in stderr.splitlines() if ln.startswith("hydroarm paper: [")]
-    assert len(lines) == 9, stderr
+    assert len(lines) == (9 if HAVE_MPL else 8), stderr
     for word in ("forward kinematics", "inverse kinematics", "configurations", "forward dynamics",
-                 "inverse dynamics", "round trip", "data", "figures", "report"):
+                 "inverse dynamics", "round trip", "data", "report") + (("figures",) if HAVE_MPL else ()):
         assert any(word in ln for ln in lines), word
     assert "IK recovery error" in stdout and "round-trip error" in stdout
 
@@ -229,7 +241,7 @@ def test_report_has_the_key_numbers(paper_run):
     for heading in ("## What was computed", "## Parameters", "## Key numbers", "## Figures",
                     "## Where this differs from the paper"):
         assert heading in text, heading
-    for name, _ in FIGURES:
+    for name, _ in FIGURES if HAVE_MPL else ():
         assert f"]({name})" in text, name
     assert "1194.28" in text and "1029.23" in text  # holding forces
     m = re.search(r"ends at \*\*t = ([0-9.]+) s\*\* at `loop2_dead_point`", text)
@@ -340,7 +352,7 @@ def test_params_subcommand(tmp_path):
         (["paper"], "", 2, "--out"),
         (["paper", "--out", "{tmp}/x", "--params", "{tmp}/missing.toml"], "", 1, "no such file"),
         (["paper", "--out", "{tmp}/x", "--params", "{tmp}/bad.toml"], "", 1, "l11"),
-        (["paper", "--out", "{tmp}/x", "--params", "{tmp}/short.toml"], "", 1,
+        (["paper", "--out", "{tmp}/x", "--params", "{tmp}/short.toml", "--no-figures"], "", 1,
          "forward kinematics (Figs. 2-4): ClosureError: state 1: loop 1 cannot close"),
         (["paper", "--out", "{tmp}/bad.toml"], "", 1, "is not a folder"),
         (["paper", "--out", "{tmp}/x", "--samples", "1"], "", 2, "at least 2"),
@@ -383,12 +395,19 @@ def test_console_script(tmp_path):
     r = subprocess.run([SCRIPT, "--help"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and "paper" in r.stdout
     out = tmp_path / "out"
-    r = subprocess.run([SCRIPT, "paper", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run([SCRIPT, "paper", "--out", str(out), *FIG_ARGS], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    for name, _ in FIGURES:
+    for name, _ in FIGURES if HAVE_MPL else ():
         assert png_size(out / name)[0] >= 400
     for name in CSV_FILES + (REPORT_FILE,):
         assert (out / name).is_file()
     r = subprocess.run([SCRIPT, "paper", "--out", str(out), "--params", str(tmp_path / "nope.toml")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "error" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_without_matplotlib_the_error_says_how_to_get_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    rc, _, err = run_cli("paper", "--out", str(tmp_path / "x"))
+    assert rc == 1 and "hydroarm[figures]" in err and "--no-figures" in err
+    assert not (tmp_path / "x").exists()
