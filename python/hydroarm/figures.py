@@ -246,7 +246,7 @@ def _fig_config(plt: Any, r: PaperResults, out: str, which: int) -> str:
     arc = np.linspace(0.0, th1, 60)
     bx.plot(rr * np.cos(arc), rr * np.sin(arc), color="C4", lw=1.2)
     mid = 0.5 * th1
-    bx.annotate(f"θ1 = {np.degrees(th1):.1f}°", (rr * np.cos(mid), rr * np.sin(mid)), xytext=(6, 4),
+    bx.annotate(f"θ1 = {np.degrees(th1):.1f}°", (rr * np.cos(mid), rr * np.sin(mid)), xytext=(6, 12),
                 textcoords="offset points", color="C4", fontsize=9)
     bx.set_xlim(-reach, reach)
     bx.set_ylim(-reach, reach)
