@@ -29,6 +29,7 @@ leading ``N``):
   qd, tau)`` → (3,) q̈, ``constraint_forces`` → (4,) λ, ``pin_forces`` → dict
   of (3,), ``mass_matrix(q)`` → (3, 3), ``coriolis(q, qd)``, ``gravity(q)`` →
   (3,), ``energy(q, qd)`` → dict;
+- simulation: ``simulate(q0, qd0, t_end, tau)`` → :class:`Simulation`;
 - the paper's inputs: :mod:`hydroarm.paper`.
 
 Batches: every per-state method takes one state, shape ``(3,)`` per

@@ -57,6 +57,12 @@ def test_callable_equals_profile(paper_run):
     s3 = hydroarm.Arm().simulate(Q0, QD0, 0.1, "paper")
     assert s2.reason == "completed"
     np.testing.assert_array_equal(s2.q, s3.q)
+    # non-contiguous or float32 arrays and ints are converted
+    wide = lambda t, q, qd: np.repeat(hydroarm.paper.forces(t), 2)[::2]  # noqa: E731
+    np.testing.assert_array_equal(hydroarm.Arm().simulate(Q0, QD0, 0.1, wide).q, s3.q)
+    s4 = hydroarm.Arm().simulate(Q0, QD0, 0.1, lambda t, q, qd: np.array([0, 1000, 600], dtype=np.int32))
+    s5 = hydroarm.Arm().simulate(Q0, QD0, 0.1, lambda t, q, qd: np.array([0, 1000, 600], dtype=np.float32))
+    np.testing.assert_array_equal(s4.q, s5.q)
 
 
 def test_exception_in_tau_comes_out_unchanged():

@@ -9,7 +9,7 @@ use crate::errors::{to_pyerr, InputError};
 use hydroarm::integrate::{Atol, Options};
 use hydroarm::simulate::{Limit, SimOptions, SimStatus, Simulation};
 use hydroarm::{Arm, Vector3};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
@@ -76,11 +76,13 @@ fn sim_options(o: RunOptions) -> PyResult<SimOptions> {
 
 /// Converts what a force callable returned into τq.
 fn force_from(obj: &Bound<'_, PyAny>) -> PyResult<Vector3> {
-    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
-        if a.len() == 3 {
-            let s = a.as_slice().map_err(|_| InputError::new_err("tau(t, q, qd) returned a non-contiguous array"))?;
-            return Ok(Vector3::from_row_slice(s));
-        }
+    // A contiguous float64 array is read directly; anything else goes
+    // through the sequence protocol.
+    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>()
+        && let Ok(s) = a.as_slice()
+        && s.len() == 3
+    {
+        return Ok(Vector3::from_row_slice(s));
     }
     if obj.is_instance_of::<PyString>() {
         return Err(PyTypeError::new_err("tau(t, q, qd) must return 3 numbers (tau1, F4, F7), got a str"));
@@ -206,10 +208,10 @@ pub fn run<'py>(
         })
     };
     let sim = arm.simulate(law, t_span, q0, qd0, &opts).map_err(|e| to_pyerr(py, e))?;
-    if let SimStatus::ForceLawFailed { .. } = sim.status {
-        if let Some(e) = raised {
-            return Err(e);
-        }
+    if let SimStatus::ForceLawFailed { .. } = sim.status
+        && let Some(e) = raised
+    {
+        return Err(e);
     }
     to_dict(py, &sim)
 }
