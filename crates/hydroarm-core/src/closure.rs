@@ -10,7 +10,7 @@
 //! Φz has determinant ℓ L sin μ.
 
 use crate::arm::Arm;
-use crate::error::{check_finite, Error, Loop, Result};
+use crate::error::{check_finite, check_result, Error, Loop, Result};
 use crate::params::AssemblyMode;
 use crate::{Matrix4, Matrix4x7, Vector2, Vector3, Vector4, Vector7};
 
@@ -129,7 +129,9 @@ impl Closure {
         self.check_dead_point()?;
         let (d2, d3) = self.tri[0].d1();
         let (d5, d6) = self.tri[1].d1();
-        Ok(Vector4::new(d2 * qd[1], d3 * qd[1], d5 * qd[2], d6 * qd[2]))
+        let zd = Vector4::new(d2 * qd[1], d3 * qd[1], d5 * qd[2], d6 * qd[2]);
+        check_result("dependent velocities", zd.as_slice())?;
+        Ok(zd)
     }
 
     /// z̈ = −Φz⁻¹(Φq q̈ + Φ̇s ṡ) (rad/s²), from differentiating Φs ṡ = 0.
@@ -143,12 +145,14 @@ impl Closure {
         let (d5, d6) = self.tri[1].d1();
         let (dd5, dd6) = self.tri[1].d2();
         let (v4, v7) = (qd[1] * qd[1], qd[2] * qd[2]);
-        Ok(Vector4::new(
+        let zdd = Vector4::new(
             dd2 * v4 + d2 * qdd[1],
             dd3 * v4 + d3 * qdd[1],
             dd5 * v7 + d5 * qdd[2],
             dd6 * v7 + d6 * qdd[2],
-        ))
+        );
+        check_result("dependent accelerations", zdd.as_slice())?;
+        Ok(zdd)
     }
 }
 
@@ -334,6 +338,11 @@ impl Arm {
         for it in 0..=max_iter {
             let s = s_from(q, &z);
             let f = self.residual(&s);
+            // amax skips NaN, so an iterate that blew up must be caught here.
+            if !f.iter().chain(z.iter()).all(|x| x.is_finite()) {
+                residual = f64::NAN;
+                break;
+            }
             residual = f.amax();
             if residual <= tol {
                 return Ok(NewtonSolve { z: z.map(wrap_angle), iterations: it, residual });

@@ -167,7 +167,9 @@ impl Arm {
     /// partial velocities. θ1 decouples: M̄ is block-diagonal (1 + 2).
     pub fn mass_matrix(&self, q: &Vector3) -> Result<Matrix3> {
         let pass = self.pass(q, &Vector3::zeros(), &Vector3::zeros())?;
-        Ok(mass_from_bodies(&pass.bodies, &pass.r))
+        let m = mass_from_bodies(&pass.bodies, &pass.r);
+        check_result("projected mass matrix", m.as_slice())?;
+        Ok(m)
     }
 
     /// The velocity terms C̄ q̇ of paper eq. (22) (N·m, N, N):
@@ -175,7 +177,9 @@ impl Arm {
     pub fn coriolis(&self, q: &Vector3, qd: &Vector3) -> Result<Vector3> {
         let with = self.pass(q, qd, &Vector3::zeros())?;
         let without = self.pass(q, &Vector3::zeros(), &Vector3::zeros())?;
-        Ok(Self::project(&with.r, &with.f) - Self::project(&without.r, &without.f))
+        let c = Self::project(&with.r, &with.f) - Self::project(&without.r, &without.f);
+        check_result("velocity terms", c.as_slice())?;
+        Ok(c)
     }
 
     /// The gravity terms Ḡ = Rᵀ g(s) of paper eq. (22) (N·m, N, N): the
@@ -190,7 +194,7 @@ impl Arm {
         let kinetic = kinetic_energy(&pass.bodies, qd[0]);
         let potential = potential_energy(self, &pass.bodies);
         let e = Energy { kinetic, potential, total: kinetic + potential };
-        check_result("energy", &[e.kinetic, e.potential])?;
+        check_result("energy", &[e.kinetic, e.potential, e.total])?;
         Ok(e)
     }
 }

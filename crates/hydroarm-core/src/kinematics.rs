@@ -3,7 +3,7 @@
 
 use crate::arm::Arm;
 use crate::closure::Closure;
-use crate::error::{check_finite, Result};
+use crate::error::{check_finite, check_result, Result};
 use crate::{Matrix3, Matrix4, Vector2, Vector3};
 
 /// Unit vector u(φ) = (cos φ, sin φ) in the arm plane's (ρ, h) axes.
@@ -106,7 +106,9 @@ impl Arm {
     /// End-effector velocity Ė = J q̇ (m/s).
     pub fn ee_velocity(&self, q: &Vector3, qd: &Vector3) -> Result<Vector3> {
         check_finite("qd", qd.as_slice())?;
-        Ok(self.ee_jacobian(q)? * qd)
+        let ed = self.ee_jacobian(q)? * qd;
+        check_result("end-effector velocity", ed.as_slice())?;
+        Ok(ed)
     }
 
     /// The Jacobian's time derivative J̇ (3×3) along q̇, so that
@@ -115,6 +117,7 @@ impl Arm {
         check_finite("qd", qd.as_slice())?;
         let cl = self.closure(q)?;
         let (_, jd) = self.ee_jacobian_parts(&cl, Some(qd))?;
+        check_result("Jacobian rate", jd.as_slice())?;
         Ok(jd)
     }
 
@@ -124,7 +127,9 @@ impl Arm {
         check_finite("qdd", qdd.as_slice())?;
         let cl = self.closure(q)?;
         let (j, jd) = self.ee_jacobian_parts(&cl, Some(qd))?;
-        Ok(j * qdd + jd * qd)
+        let edd = j * qdd + jd * qd;
+        check_result("end-effector acceleration", edd.as_slice())?;
+        Ok(edd)
     }
 
     /// J and, given q̇, J̇. E = (ρE cos θ1, ρE sin θ1, hE) with ρE, hE
@@ -150,6 +155,7 @@ impl Arm {
             rho * c1, s1 * rd4, s1 * rd7,
             0.0, hd4, hd7,
         );
+        check_result("end-effector Jacobian", j.as_slice())?;
         let Some(qd) = qd else { return Ok((j, Matrix3::zeros())) };
         let (w1, v4, v7) = (qd[0], qd[1], qd[2]);
         let (dd2, _) = cl.tri[0].d2();

@@ -8,7 +8,7 @@
 
 use crate::arm::Arm;
 use crate::bodies::{bodies, generalized_forces, Config};
-use crate::error::{check_finite, Result};
+use crate::error::{check_finite, check_result, Result};
 use crate::{Matrix3, Matrix7, Matrix7x3, Vector3, Vector7};
 
 /// The projected equations of motion at one state (paper eq. (22)):
@@ -81,12 +81,16 @@ impl Arm {
         let sd = r * qd;
         let m = self.mass_matrix_full(&s);
         let rt = r.transpose();
-        Ok(Projected {
+        let pr = Projected {
             r,
             r_dot_qd,
             mass: rt * m * r,
             coriolis: rt * (m * r_dot_qd + self.coriolis_full(&s, &sd)),
             gravity: rt * self.gravity_full(&s),
-        })
+        };
+        for part in [pr.r.as_slice(), pr.r_dot_qd.as_slice(), pr.mass.as_slice(), pr.coriolis.as_slice(), pr.gravity.as_slice()] {
+            check_result("projected equations", part)?;
+        }
+        Ok(pr)
     }
 }

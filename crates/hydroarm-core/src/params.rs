@@ -154,6 +154,13 @@ impl Default for Params {
 /// parameter changed on one side only.
 const GEOMETRY_RTOL: f64 = 1e-9;
 
+/// Smallest dead-point margin: below it R ~ 1/sin μ exceeds 1e9 and the
+/// rates near a dead point carry no accurate digits.
+const MIN_DEAD_POINT_MARGIN: f64 = 1e-9;
+
+/// Smallest ratio of a loop's two pin distances (see [`Params::validate`]).
+const MIN_SIDE_RATIO: f64 = 1e-6;
+
 /// Where the lengths (l1 … l7) and the masses (m1 … m7) stand in
 /// [`Params::numeric`].
 const LENGTHS: core::ops::Range<usize> = 0..13;
@@ -236,7 +243,8 @@ impl Params {
         if self.g < 0.0 {
             return Err(Error::InvalidParameter { name: "g", value: self.g, requirement: "must be >= 0 (m/s^2, acting along -z)" });
         }
-        let close = |a: f64, b: f64| (a - b).abs() <= GEOMETRY_RTOL * a.abs().max(b.abs());
+        // A sum that overflows would make the tolerance infinite too.
+        let close = |a: f64, b: f64| a.is_finite() && (a - b).abs() <= GEOMETRY_RTOL * a.abs().max(b.abs());
         if !close(self.l10 + self.l11, self.l1) {
             return Err(Error::InconsistentParameters { relation: "l10 + l11 = l1", lhs: self.l10 + self.l11, rhs: self.l1 });
         }
@@ -254,8 +262,34 @@ impl Params {
             }
         }
         let m = self.dead_point_margin;
-        if !(m > 0.0 && m < 1.0) {
-            return Err(Error::InvalidParameter { name: "dead_point_margin", value: m, requirement: "must be in (0, 1)" });
+        if !(m >= MIN_DEAD_POINT_MARGIN && m < 1.0) {
+            return Err(Error::InvalidParameter { name: "dead_point_margin", value: m, requirement: "must be in [1e-9, 1)" });
+        }
+        // A loop side below ~eps times the other rounds away in the closed
+        // form (l51 + l21 == l51): its assembly domain is narrower than
+        // the strokes' rounding.
+        for (a, b) in [(("l11", self.l11), ("l22", self.l22)), (("l21", self.l21), ("l51", self.l51))] {
+            let (short, long) = if a.1 <= b.1 { (a, b) } else { (b, a) };
+            if short.1 < MIN_SIDE_RATIO * long.1 {
+                return Err(Error::InvalidParameter {
+                    name: short.0,
+                    value: short.1,
+                    requirement: "a loop's shorter pin distance must be >= 1e-6 times its longer one (l11 vs l22, l21 vs l51)",
+                });
+            }
+        }
+        // Derived constants must not overflow: squares of lengths (cosine
+        // laws, ρ²) and rod inertias m·len²/12.
+        let rods = [("m2", self.m2, self.l2), ("m3", self.m3, self.l3), ("m4", self.m4, self.l4), ("m5", self.m5, self.l5), ("m6", self.m6, self.l6), ("m7", self.m7, self.l7)];
+        for &(name, value) in &all[LENGTHS] {
+            if !(value * value * 16.0).is_finite() {
+                return Err(Error::InvalidParameter { name, value, requirement: "is too large: its square overflows" });
+            }
+        }
+        for (name, mass, len) in rods {
+            if !(mass * len * len).is_finite() || !(mass * self.g).is_finite() {
+                return Err(Error::InvalidParameter { name, value: mass, requirement: "is too large: its inertia m*len^2 or weight m*g overflows" });
+            }
         }
         Ok(())
     }
