@@ -3,3 +3,5 @@ mod common;
 mod reference;
 mod closure;
 mod dynamics;
+mod properties;
+mod found_bugs;
