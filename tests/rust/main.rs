@@ -5,3 +5,4 @@ mod closure;
 mod dynamics;
 mod properties;
 mod found_bugs;
+mod threads;
