@@ -3,6 +3,7 @@ mod common;
 mod reference;
 mod closure;
 mod dynamics;
+mod ik;
 mod properties;
 mod found_bugs;
 mod threads;

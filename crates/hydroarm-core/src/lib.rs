@@ -17,6 +17,7 @@ mod bodies;
 pub mod closure;
 pub mod dynamics;
 mod error;
+pub mod ik;
 pub mod kinematics;
 pub mod model;
 pub mod params;
@@ -26,6 +27,7 @@ pub use arm::Arm;
 pub use closure::{s_from, Closure, NewtonSolve};
 pub use error::{Error, Loop, Result, Unreachable};
 pub use dynamics::{Energy, PinForces};
+pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Reach};
 pub use kinematics::Points;
 pub use model::Projected;
 pub use params::{AssemblyMode, Params};
@@ -52,3 +54,8 @@ pub type Matrix4x7 = nalgebra::SMatrix<f64, 4, 7>;
 pub type Matrix7x3 = nalgebra::SMatrix<f64, 7, 3>;
 /// 7×7 matrix of f64 (M(s)).
 pub type Matrix7 = nalgebra::SMatrix<f64, 7, 7>;
+
+/// The README's Rust example, compiled and run as a doc test.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
