@@ -81,6 +81,16 @@ impl Finite for hydroarm::Projected {
         self.r.finite() && self.r_dot_qd.finite() && self.mass.finite() && self.coriolis.finite() && self.gravity.finite()
     }
 }
+impl Finite for hydroarm::IkSolution {
+    fn finite(&self) -> bool {
+        self.q.finite() && self.z.finite() && self.closure.finite()
+    }
+}
+impl Finite for hydroarm::IkSolutions {
+    fn finite(&self) -> bool {
+        self.iter().all(|s| s.finite())
+    }
+}
 impl Finite for (f64, f64) {
     fn finite(&self) -> bool {
         self.0.is_finite() && self.1.is_finite()
@@ -141,6 +151,7 @@ pub(crate) fn exercise_everything(
     qdd: &Vector3,
     tau: &Vector3,
     z0: &Vector4,
+    target: &Vector3,
     strict: bool,
 ) -> Result<(), TestCaseError> {
     let checked = |name: &str| strict || !KNOWN_NONFINITE.contains(&name);
@@ -195,6 +206,29 @@ pub(crate) fn exercise_everything(
         no_panic("residual", || arm.residual(&s))?;
         no_panic("phi_s", || arm.phi_s(&s))?;
     }
+    // Inverse kinematics of an arbitrary target, of the end effector at q,
+    // and along a path through both.
+    let e = arm.ee_position(q).unwrap_or(*target);
+    for t in [target, &e] {
+        check!("ik", arm.ik(t));
+        check!("ik_near", arm.ik_near(t, q));
+        check!("ik_near", arm.ik_near(t, &Vector3::new(z0[0], z0[1], z0[2])));
+    }
+    let path = [e, *target, e, Vector3::new(target[0], e[1], e[2])];
+    let mut out = [Vector3::zeros(); 4];
+    for q0 in [None, Some(q)] {
+        let r = no_panic("ik_path", || arm.ik_path(&path, q0, &mut out))?;
+        let solved = match &r {
+            Ok(()) => path.len(),
+            Err(e) => e.index,
+        };
+        if solved > out.len() || out[..solved].iter().any(|v| !v.finite()) {
+            bad.push(format!("ik_path solved {solved} points, out = {out:?}"));
+        }
+    }
+    let r = no_panic("ik_path", || arm.ik_path(&path, None, &mut out[..3]))?;
+    prop_assert!(matches!(&r, Err(e) if matches!(e.error, Error::InvalidOption { .. })), "{r:?}");
+
     let s = hydroarm::s_from(q, z0);
     let sd = Vector7::from([qd[0], qd[1], qd[2], qdd[0], qdd[1], qdd[2], tau[0]]);
     no_panic("residual", || arm.residual(&s))?;
@@ -522,6 +556,67 @@ proptest! {
         prop_assert!((phi * sdd + arm.phi_s_dot_sd(&s, &sd)).amax() <= 1e-9 * 1f64.max(sdd.amax()).max(sd.amax().powi(2)));
     }
 
+    /// IK ∘ FK: the end effector at q solves back to q (to 1e-9), every
+    /// solution puts the end effector on the target (to 1e-10) inside the
+    /// limits and the configured modes, and `ik_near` from q gives q.
+    #[test]
+    fn inverse_kinematics_of_forward_kinematics((arm, q) in arm_and_state()) {
+        let p = arm.params().clone();
+        let e = arm.ee_position(&q).unwrap();
+        // Off the slew axis, where θ1 is determined and well conditioned.
+        prop_assume!(e[0].hypot(e[1]) >= 0.05);
+        let sols = arm.ik(&e).unwrap();
+        prop_assert!(!sols.is_empty() && sols.len() <= hydroarm::IkSolutions::CAPACITY);
+        let dist = |a: &Vector3| {
+            Vector3::new(hydroarm::closure::wrap_angle(a[0] - q[0]), a[1] - q[1], a[2] - q[2]).amax()
+        };
+        let best = sols.iter().map(|s| dist(&s.q)).fold(f64::INFINITY, f64::min);
+        prop_assert!(best <= 1e-9, "no IK solution within 1e-9 of q = {q}: nearest at {best:e}, {sols:?}");
+        for s in sols.iter() {
+            let back = arm.ee_position(&s.q).unwrap();
+            prop_assert!((back - e).amax() <= 1e-10, "solution {} puts E at {back}, target {e}", s.q);
+            prop_assert_eq!(s.z, arm.closure(&s.q).unwrap().z);
+            let tol = 1e-9;
+            prop_assert!(s.q[0] >= p.theta1_min - tol && s.q[0] <= p.theta1_max + tol);
+            prop_assert!(s.q[1] >= p.d4_min - tol && s.q[1] <= p.d4_max + tol);
+            prop_assert!(s.q[2] >= p.d7_min - tol && s.q[2] <= p.d7_max + tol);
+            prop_assert!(s.z[0].cos() * p.loop1_mode.sign() >= -1e-12 && s.z[2].sin() * p.loop2_mode.sign() >= -1e-12);
+        }
+        let near = arm.ik_near(&e, &q).unwrap();
+        prop_assert!(dist(&near.q) <= 1e-9, "ik_near from q = {q} gave {}", near.q);
+    }
+
+    /// ik_path over the forward kinematics of a straight line in q gives
+    /// the line back.
+    #[test]
+    fn ik_path_of_a_fk_path_gives_it_back((arm, q) in arm_and_state(), (_, q2) in arm_and_state()) {
+        // q2's fractions reused on this arm: a second state of it.
+        let p = arm.params().clone();
+        let (lo4, hi4) = usable(&arm, Loop::One);
+        let (lo7, hi7) = usable(&arm, Loop::Two);
+        let frac = |x: f64| x.fract().abs();
+        let q_end = Vector3::new(
+            p.theta1_min + frac(q2[0] * 7.3) * (p.theta1_max - p.theta1_min),
+            lo4 + frac(q2[1] * 13.1) * (hi4 - lo4),
+            lo7 + frac(q2[2] * 17.7) * (hi7 - lo7),
+        );
+        let n = 40;
+        let qs: Vec<Vector3> = (0..=n).map(|k| q + (q_end - q) * (k as f64 / n as f64)).collect();
+        // Only paths that stay clear of dead points and of the slew axis.
+        for qk in &qs {
+            let cl = arm.closure(qk).unwrap();
+            prop_assume!(cl.sin_mu.abs().min() >= SAFE_SIN_MU);
+            let e = arm.ee_position(qk).unwrap();
+            prop_assume!(e[0].hypot(e[1]) >= 0.05);
+        }
+        let targets: Vec<Vector3> = qs.iter().map(|qk| arm.ee_position(qk).unwrap()).collect();
+        let mut out = vec![Vector3::zeros(); targets.len()];
+        arm.ik_path(&targets, Some(&q), &mut out).unwrap();
+        for (k, (a, b)) in out.iter().zip(&qs).enumerate() {
+            prop_assert!((a - b).amax() <= 1e-8, "point {k}: {a} vs {b}");
+        }
+    }
+
     /// q̈ = FD(q, q̇, ID(q, q̇, q̈)) and τ = ID(q, q̇, FD(q, q̇, τ)) to 1e-9
     /// (relative to the larger of the vectors and 1).
     #[test]
@@ -606,10 +701,10 @@ proptest! {
     fn no_panic_and_no_nonfinite_result(
         arm in any_valid_arm(), th in mostly(-3.0, 3.0), d4 in stroke_at(), d7 in stroke_at(),
         qd in vec3(mostly(-2.0, 2.0)), qdd in vec3(mostly(-5.0, 5.0)), tau in vec3(mostly(-3000.0, 3000.0)),
-        z0 in prop::array::uniform4(mostly(-3.2, 3.2)),
+        z0 in prop::array::uniform4(mostly(-3.2, 3.2)), target in vec3(mostly(-2.5, 2.5)),
     ) {
         let q = Vector3::new(th, place(&arm, Loop::One, d4), place(&arm, Loop::Two, d7));
-        exercise_everything(&arm, &q, &qd, &qdd, &tau, &Vector4::from(z0), false)?;
+        exercise_everything(&arm, &q, &qd, &qdd, &tau, &Vector4::from(z0), &target, false)?;
     }
 
     /// As `no_panic_and_no_nonfinite_result`, every function checked.
@@ -618,10 +713,10 @@ proptest! {
     fn no_panic_and_no_nonfinite_result_strict(
         arm in any_valid_arm(), th in mostly(-3.0, 3.0), d4 in stroke_at(), d7 in stroke_at(),
         qd in vec3(mostly(-2.0, 2.0)), qdd in vec3(mostly(-5.0, 5.0)), tau in vec3(mostly(-3000.0, 3000.0)),
-        z0 in prop::array::uniform4(mostly(-3.2, 3.2)),
+        z0 in prop::array::uniform4(mostly(-3.2, 3.2)), target in vec3(mostly(-2.5, 2.5)),
     ) {
         let q = Vector3::new(th, place(&arm, Loop::One, d4), place(&arm, Loop::Two, d7));
-        exercise_everything(&arm, &q, &qd, &qdd, &tau, &Vector4::from(z0), true)?;
+        exercise_everything(&arm, &q, &qd, &qdd, &tau, &Vector4::from(z0), &target, true)?;
     }
 
     /// Newton–Raphson on any input: when it reports success, z is finite
@@ -898,7 +993,7 @@ pub(crate) fn bad_parameter_case(mut p: Params, field: usize, value: f64, qd: &V
         prop_assert!(rel(p.l10 + p.l11, p.l1), "accepted l10 + l11 = {} vs l1 = {}", p.l10 + p.l11, p.l1);
         prop_assert!(rel(p.l23 + p.l21, p.l2), "accepted l23 + l21 = {} vs l2 = {}", p.l23 + p.l21, p.l2);
         let q = state_at(&arm, f[0], f[1], f[2]);
-        exercise_everything(&arm, &q, qd, &Vector3::new(0.1, -0.2, 0.3), &Vector3::new(1.0, 500.0, 300.0), &Vector4::zeros(), strict)?;
+        exercise_everything(&arm, &q, qd, &Vector3::new(0.1, -0.2, 0.3), &Vector3::new(1.0, 500.0, 300.0), &Vector4::zeros(), &Vector3::new(-0.4, 0.1, 1.3), strict)?;
     }
     Ok(())
 }
