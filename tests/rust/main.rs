@@ -2,8 +2,10 @@
 mod common;
 mod reference;
 mod closure;
+mod integrate;
 mod dynamics;
 mod ik;
+mod simulate;
 mod properties;
 mod found_bugs;
 mod threads;
