@@ -7,5 +7,6 @@ mod dynamics;
 mod ik;
 mod simulate;
 mod properties;
+mod properties_sim;
 mod found_bugs;
 mod threads;

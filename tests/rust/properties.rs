@@ -23,7 +23,7 @@ use proptest::test_runner::{Config, TestCaseError};
 /// Cases per property when `PROPTEST_CASES` is not set.
 const DEFAULT_CASES: u32 = 96;
 
-fn config() -> Config {
+pub(crate) fn config() -> Config {
     // Config::default() reads PROPTEST_CASES; only override when it is unset.
     let mut c = Config::default();
     if std::env::var_os("PROPTEST_CASES").is_none() {
@@ -350,7 +350,7 @@ const SAFE_SIN_MU: f64 = 0.05;
 
 /// A random valid arm and a q inside its limits, assembly domain and
 /// |sin μ| ≥ [`SAFE_SIN_MU`].
-fn arm_and_state() -> impl Strategy<Value = (Arm, Vector3)> {
+pub(crate) fn arm_and_state() -> impl Strategy<Value = (Arm, Vector3)> {
     (valid_params(), 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0).prop_filter_map(
         "state near a dead point",
         |(p, a, b, c)| {
