@@ -123,3 +123,42 @@ fn json_round_trip_is_exact() {
     let back = Params::from_json_str(&p.to_json_string().unwrap()).unwrap();
     assert_eq!(back, p);
 }
+
+/// Bug 7: `simulate` refuses a valid arm whose dead-point margin is tiny:
+/// it builds an inner arm with half the margin, which underflows to 0 for
+/// a subnormal margin, and returns that inner arm's parameter error
+/// ("dead_point_margin = 0 is invalid"), a value the caller never gave.
+#[test]
+#[ignore = "bug: simulate fails with InvalidParameter dead_point_margin = 0 for a valid subnormal margin"]
+fn simulate_with_a_tiny_dead_point_margin() {
+    let arm = Arm::new(Params { dead_point_margin: 5e-324, ..Params::default() }).unwrap();
+    let r = arm.simulate(
+        hydroarm::simulate::paper_forces,
+        (0.0, 0.1),
+        Vector3::new(0.0, 0.2, 0.2),
+        Vector3::zeros(),
+        &hydroarm::simulate::SimOptions::default(),
+    );
+    assert!(r.is_ok(), "{:?}", r.err());
+}
+
+/// Bug 8: with a loop-triangle side below about eps times another (here
+/// l21 = 1e-17 m, which validate accepts), the closed form returns a
+/// direction (cos θ5, sin θ5) that is not a unit vector: cos θ5 comes from
+/// the cosine-law ratio (≈ 0) and sin θ5 from Heron's product, which
+/// cancels to 0 (l51 + l21 rounds to l51). The arm then folds to nothing:
+/// E = F, |FE| = 0 instead of l5, with no error and no flag but the dead
+/// point; `ik` returns that q for targets a metre away.
+#[test]
+#[ignore = "bug: closure gives a non-unit direction (cos, sin) = (0, 0) for a loop side below eps times another"]
+fn closure_direction_is_a_unit_vector_for_a_tiny_side() {
+    for l21 in [1e-17, 1e-300] {
+        let arm = Arm::new(Params { l21, l2: 0.2 + l21, ..Params::default() }).unwrap();
+        // Loop 2 closes only at l6 + d7 = l51 ± l21, i.e. d7 = 0.4.
+        let q = Vector3::new(0.0, 0.2, 0.4);
+        let cl = arm.closure(&q).unwrap();
+        let pts = arm.points(&q).unwrap();
+        let fe = (pts.e - pts.f).norm();
+        assert!((fe - 1.2).abs() < 1e-9, "l21 = {l21:e}: |FE| = {fe}, want l5 = 1.2 (z = {})", cl.z);
+    }
+}
