@@ -130,7 +130,7 @@ impl<'a> Bytes<'a> {
     /// Like [`Bytes::f64`] but in range 15 times out of 16 (for options,
     /// so that most runs get past their validation).
     pub fn f64_mostly(&mut self, lo: f64, hi: f64) -> f64 {
-        if self.u8() % 16 == 0 { self.f64(lo, hi) } else { lo + (hi - lo) * self.unit() }
+        if self.u8().is_multiple_of(16) { self.f64(lo, hi) } else { lo + (hi - lo) * self.unit() }
     }
 
     /// A 3-vector of [`Bytes::f64`] values.
@@ -233,7 +233,7 @@ pub fn params(b: &mut Bytes) -> Params {
         set_field(&mut p, field, value);
     }
     // Keep l10 + l11 = l1 and l23 + l21 = l2 most of the time.
-    if b.u8() % 4 != 0 {
+    if !b.u8().is_multiple_of(4) {
         p.l1 = p.l10 + p.l11;
         p.l2 = p.l23 + p.l21;
     }
@@ -285,7 +285,7 @@ pub fn set_field(p: &mut Params, i: usize, v: f64) {
 /// (`None` when it is invalid, after checking that `Arm::new` refuses it
 /// with a parameter error).
 pub fn arm(b: &mut Bytes) -> Option<Arm> {
-    if b.u8() % 3 == 0 {
+    if b.u8().is_multiple_of(3) {
         return Some(Arm::default());
     }
     let p = params(b);
@@ -493,7 +493,7 @@ fn inverse_kinematics(b: &mut Bytes, arm: &Arm) {
         let qk = self::q(b, arm);
         path.push(arm.ee_position(&qk).unwrap_or_else(|_| b.vec3(-2.5, 2.5)));
     }
-    let mut out = vec![Vector3::zeros(); if b.u8() % 8 == 0 { n + 1 } else { n }];
+    let mut out = vec![Vector3::zeros(); if b.u8().is_multiple_of(8) { n + 1 } else { n }];
     let q0 = if b.bool() { Some(q) } else { None };
     match arm.ik_path(&path, q0.as_ref(), &mut out) {
         Ok(()) => assert!(out.iter().all(|v| v.finite()), "ik_path output {out:?}"),
@@ -509,7 +509,7 @@ fn inverse_kinematics(b: &mut Bytes, arm: &Arm) {
 /// A simulation under a decoded force law and options; bounded by its step
 /// budget.
 fn simulation(b: &mut Bytes, arm: &Arm) {
-    let q0 = if b.u8() % 4 == 0 {
+    let q0 = if b.u8().is_multiple_of(4) {
         q(b, arm)
     } else {
         // Inside the limits and the domain: a run that gets going.
@@ -558,13 +558,13 @@ fn simulation(b: &mut Bytes, arm: &Arm) {
         opts.integrator.event_tol = b.f64_mostly(1e-14, 1e-6);
     }
     for k in 0..6 {
-        opts.terminal_limits[k] = b.u8() % 4 == 0;
+        opts.terminal_limits[k] = b.u8().is_multiple_of(4);
     }
-    let every_step = b.u8() % 4 != 0;
+    let every_step = !b.u8().is_multiple_of(4);
     if !every_step {
         let n = (b.u8() % 6) as usize;
         let mut te: Vec<f64> = (0..n).map(|_| t_span.0 + (t_span.1 - t_span.0) * b.unit()).collect();
-        if b.u8() % 4 != 0 {
+        if !b.u8().is_multiple_of(4) {
             te.sort_by(|a, c| if t_span.1 >= t_span.0 { a.total_cmp(c) } else { c.total_cmp(a) });
         }
         opts.t_eval = Some(te);

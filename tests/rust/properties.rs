@@ -143,7 +143,7 @@ fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, TestCaseError> {
 /// result is an error or finite. The infallible matrix-route functions
 /// (`residual`, `phi_s`, `*_full`) are only required not to panic here (they
 /// have no error channel; see `infallible_functions_are_finite_for_finite_input`).
-#[allow(unused_must_use)]
+#[allow(unused_must_use, clippy::too_many_arguments)]
 pub(crate) fn exercise_everything(
     arm: &Arm,
     q: &Vector3,
