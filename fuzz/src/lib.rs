@@ -23,25 +23,9 @@ use hydroarm::nalgebra::SVector;
 use hydroarm::simulate::{SimOptions, SimStatus};
 use hydroarm::{AssemblyMode, Arm, Error, Loop, Params, Vector3, Vector4, Vector7};
 
-/// Functions that hand out non-finite `Ok` values today (pinned bugs).
-#[cfg(not(feature = "strict"))]
-const KNOWN_NONFINITE: &[&str] = &[
-    "ee_velocity",
-    "ee_jacobian_dot",
-    "ee_acceleration",
-    "coriolis",
-    "projected",
-    "z_velocity",
-    "z_acceleration",
-    "r_dot_qd",
-    "mass_matrix",
-    "rod_inertia",
-    "ee_jacobian",
-    "ee_jacobian_at",
-    "energy",
-    "closure_newton",
-];
-#[cfg(feature = "strict")]
+/// Functions allowed to hand out non-finite `Ok` values: none (the bugs
+/// pinned in tests/rust/found_bugs.rs are fixed). A newly found one goes
+/// here, behind `#[cfg(not(feature = "strict"))]`, until its fix lands.
 const KNOWN_NONFINITE: &[&str] = &[];
 
 /// A reader of fuzz bytes that never fails: past the end it reads zeros.

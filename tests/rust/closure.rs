@@ -116,6 +116,15 @@ fn newton_reports_non_convergence() {
     let err = arm.closure_newton(&q, &Vector4::new(1.0, 2.0, 3.0, 1.0), 1e-14, 1).unwrap_err();
     assert!(matches!(err, Error::NotConverged { iterations: 1, .. }), "{err}");
     assert!(matches!(arm.closure_newton(&q, &Vector4::new(f64::NAN, 0.0, 0.0, 0.0), 1e-14, 5), Err(Error::NonFinite { name: "z0", .. })));
+    let z = Vector4::zeros();
+    assert!(matches!(arm.closure_newton(&q, &z, f64::NAN, 5), Err(Error::InvalidOption { name: "tol", .. })));
+    assert!(matches!(arm.closure_newton(&q, &z, -1.0, 5), Err(Error::InvalidOption { name: "tol", .. })));
+    assert!(matches!(arm.closure_newton(&q, &z, 1e-12, usize::MAX), Err(Error::InvalidOption { name: "max_iter", .. })));
+    // Out of the assembly domain no z closes: it ends, and says how far it got.
+    match arm.closure_newton(&Vector3::new(0.0, 5.0, 0.2), &z, 1e-12, 1000) {
+        Err(Error::NotConverged { iterations, residual }) => assert!(iterations <= 1000 && !(residual <= 1e-12)),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

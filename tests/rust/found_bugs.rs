@@ -1,10 +1,8 @@
 //! Bugs found by the property tests, each pinned at its minimal input.
 //!
-//! Each test states what the library must do and fails until the bug is
-//! fixed; it is `#[ignore]`d with the bug named, so that the default run
-//! stays green. Run them with `cargo test -q --test core found_bugs -- --ignored`.
-//! When a fix lands: drop the `#[ignore]`, and remove the function's name
-//! from `KNOWN_NONFINITE` in properties.rs.
+//! Each test states what the library must do; all eight bugs are fixed and
+//! the tests run by default, as regression tests. A newly found bug goes
+//! here `#[ignore]`d with the bug named until its fix lands.
 use hydroarm::{Arm, Params, Vector3, Vector4};
 
 /// Err, or Ok with every number finite (compared through Debug output, so
@@ -30,7 +28,6 @@ const Q: Vector3 = Vector3::new(0.0, 0.2, 0.2);
 /// rate overflows (v² or J·v) and the NaN/inf comes back as `Ok`, where
 /// `inverse_dynamics` and `energy` return `Error::NonFiniteResult`.
 #[test]
-#[ignore = "bug: rate functions hand out inf/NaN as Ok for huge finite rates (no check_result)"]
 fn rates_overflow_to_nonfinite_ok() {
     let arm = Arm::default();
     let z = Vector3::zeros();
@@ -55,7 +52,6 @@ fn rates_overflow_to_nonfinite_ok() {
 /// `coriolis`, `projected`, `ee_jacobian` then hand out inf/NaN as `Ok`
 /// (huge masses do the same to M̄ without any inertia overflowing).
 #[test]
-#[ignore = "bug: Arm::new accepts parameters whose rod inertias overflow; M̄, C̄q̇, J come back inf/NaN as Ok"]
 fn arm_new_accepts_overflowing_inertia() {
     let qd = Vector3::new(0.1, 0.1, 0.1);
     let mut bad = Vec::new();
@@ -81,7 +77,6 @@ fn arm_new_accepts_overflowing_inertia() {
 
 /// Bug 3: `energy` checks kinetic and potential but not their sum.
 #[test]
-#[ignore = "bug: energy returns Ok with total = inf (check_result omits the total)"]
 fn energy_total_overflows() {
     let arm = Arm::new(Params { m3: 1e308, g: 0.5, ..Params::default() }).unwrap();
     let r = arm.energy(&Q, &Vector3::new(0.0, 2.25, 0.0));
@@ -92,7 +87,6 @@ fn energy_total_overflows() {
 /// Its residual is `f.amax()`, and nalgebra's `amax` (f64::max) skips NaN,
 /// so a loop whose iterate has blown up to NaN drops out of the test.
 #[test]
-#[ignore = "bug: closure_newton returns Ok with NaN in z (amax ignores NaN)"]
 fn newton_reports_convergence_with_nan() {
     let arm = Arm::default();
     let q = Vector3::new(0.0, 1e300, 0.792);
@@ -106,7 +100,6 @@ fn newton_reports_convergence_with_nan() {
 /// Bug 5: `Params::validate` accepts l10 + l11 = l1 when l10 + l11 overflows:
 /// the relative tolerance is then infinite too.
 #[test]
-#[ignore = "bug: validate accepts l10 + l11 = l1 when the sum overflows to inf"]
 fn validate_accepts_overflowing_sum() {
     let p = Params { l10: 1e308, l11: 1e308, l1: f64::MAX, ..Params::default() };
     assert!(p.validate().is_err(), "l10 + l11 = inf accepted as equal to l1 = MAX");
@@ -117,21 +110,21 @@ fn validate_accepts_overflowing_sum() {
 /// Bug 6: a parameter set saved as JSON does not load back exactly:
 /// serde_json's default float parser is not correctly rounded (1 ulp off).
 #[test]
-#[ignore = "bug: JSON round trip is 1 ulp off (serde_json without float_roundtrip)"]
 fn json_round_trip_is_exact() {
     let p = Params { m7: 13.928984302984297, d4_min: 0.030891564058130046, ..Params::default() };
     let back = Params::from_json_str(&p.to_json_string().unwrap()).unwrap();
     assert_eq!(back, p);
 }
 
-/// Bug 7: `simulate` refuses a valid arm whose dead-point margin is tiny:
-/// it builds an inner arm with half the margin, which underflows to 0 for
-/// a subnormal margin, and returns that inner arm's parameter error
-/// ("dead_point_margin = 0 is invalid"), a value the caller never gave.
+/// Bug 7 (fixed by validation): `simulate` used to refuse a valid arm with
+/// a subnormal dead-point margin (its inner arm's half margin underflowed
+/// to 0). A margin below 1e-9 is now itself invalid (R ~ 1/sin μ would carry
+/// no accurate digits), and the smallest valid margin simulates.
 #[test]
-#[ignore = "bug: simulate fails with InvalidParameter dead_point_margin = 0 for a valid subnormal margin"]
 fn simulate_with_a_tiny_dead_point_margin() {
-    let arm = Arm::new(Params { dead_point_margin: 5e-324, ..Params::default() }).unwrap();
+    let err = Arm::new(Params { dead_point_margin: 5e-324, ..Params::default() }).unwrap_err();
+    assert!(err.to_string().contains("dead_point_margin") && err.to_string().contains("1e-9"), "{err}");
+    let arm = Arm::new(Params { dead_point_margin: 1e-9, ..Params::default() }).unwrap();
     let r = arm.simulate(
         hydroarm::simulate::paper_forces,
         (0.0, 0.1),
@@ -142,23 +135,23 @@ fn simulate_with_a_tiny_dead_point_margin() {
     assert!(r.is_ok(), "{:?}", r.err());
 }
 
-/// Bug 8: with a loop-triangle side below about eps times another (here
-/// l21 = 1e-17 m, which validate accepts), the closed form returns a
-/// direction (cos θ5, sin θ5) that is not a unit vector: cos θ5 comes from
-/// the cosine-law ratio (≈ 0) and sin θ5 from Heron's product, which
-/// cancels to 0 (l51 + l21 rounds to l51). The arm then folds to nothing:
-/// E = F, |FE| = 0 instead of l5, with no error and no flag but the dead
-/// point; `ik` returns that q for targets a metre away.
+/// Bug 8 (fixed by validation): a loop side below about eps times the other
+/// (l21 = 1e-17 m) used to be accepted, and the closed form then gave a
+/// non-unit direction (the arm folded to nothing, E = F, with no error). A
+/// loop's shorter pin distance must now be at least 1e-6 times its longer
+/// one; at that ratio the closure is still exact.
 #[test]
-#[ignore = "bug: closure gives a non-unit direction (cos, sin) = (0, 0) for a loop side below eps times another"]
 fn closure_direction_is_a_unit_vector_for_a_tiny_side() {
     for l21 in [1e-17, 1e-300] {
-        let arm = Arm::new(Params { l21, l2: 0.2 + l21, ..Params::default() }).unwrap();
-        // Loop 2 closes only at l6 + d7 = l51 ± l21, i.e. d7 = 0.4.
-        let q = Vector3::new(0.0, 0.2, 0.4);
-        let cl = arm.closure(&q).unwrap();
-        let pts = arm.points(&q).unwrap();
-        let fe = (pts.e - pts.f).norm();
-        assert!((fe - 1.2).abs() < 1e-9, "l21 = {l21:e}: |FE| = {fe}, want l5 = 1.2 (z = {})", cl.z);
+        let err = Arm::new(Params { l21, l2: 0.2 + l21, l23: 0.2, ..Params::default() }).unwrap_err();
+        assert!(err.to_string().contains("l21"), "{err}");
     }
+    // The smallest accepted side still closes with unit directions.
+    let l21 = 1e-6 * 0.8;
+    let arm = Arm::new(Params { l21, l2: 0.2 + l21, l23: 0.2, ..Params::default() }).unwrap();
+    let q = Vector3::new(0.0, 0.2, 0.4);
+    let pts = arm.points(&q).unwrap();
+    let fe = (pts.e - pts.f).norm();
+    assert!((fe - 1.2).abs() < 1e-9, "|FE| = {fe}, want l5 = 1.2");
+    assert!(arm.residual(&arm.closure(&q).unwrap().s()).amax() < 1e-12);
 }

@@ -109,26 +109,7 @@ fn ok_finite<T: Finite + std::fmt::Debug>(what: &str, r: &hydroarm::Result<T>) -
 /// tests/rust/found_bugs.rs). The default properties check them only for
 /// panics; the `*_strict` properties (ignored until the fixes land) check
 /// them fully. Remove a name here once its bug is fixed.
-const KNOWN_NONFINITE: &[&str] = &[
-    // found_bugs::rates_overflow_to_nonfinite_ok
-    "ee_velocity",
-    "ee_jacobian_dot",
-    "ee_acceleration",
-    "coriolis",
-    "projected",
-    "Closure::z_velocity",
-    "Closure::z_acceleration",
-    "Closure::r_dot_qd",
-    // found_bugs::arm_new_accepts_overflowing_inertia
-    "mass_matrix",
-    "rod_inertia",
-    "ee_jacobian",
-    "ee_jacobian_at",
-    // found_bugs::energy_total_overflows
-    "energy",
-    // found_bugs::newton_reports_convergence_with_nan
-    "closure_newton",
-];
+const KNOWN_NONFINITE: &[&str] = &[];
 
 /// Runs `f`, turning a panic into a test failure that names the call.
 fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, TestCaseError> {
@@ -709,7 +690,6 @@ proptest! {
 
     /// As `no_panic_and_no_nonfinite_result`, every function checked.
     #[test]
-    #[ignore = "bug: rates and M̄ overflow to Ok(inf/NaN), see found_bugs.rs"]
     fn no_panic_and_no_nonfinite_result_strict(
         arm in any_valid_arm(), th in mostly(-3.0, 3.0), d4 in stroke_at(), d7 in stroke_at(),
         qd in vec3(mostly(-2.0, 2.0)), qdd in vec3(mostly(-5.0, 5.0)), tau in vec3(mostly(-3000.0, 3000.0)),
@@ -722,7 +702,6 @@ proptest! {
     /// Newton–Raphson on any input: when it reports success, z is finite
     /// and f(q, z) really is within the tolerance.
     #[test]
-    #[ignore = "bug: closure_newton reports convergence with NaN in z, see found_bugs.rs"]
     fn newton_success_is_real(
         arm in any_valid_arm(), th in mostly(-3.0, 3.0), d4 in stroke_at(), d7 in stroke_at(),
         z0 in prop::array::uniform4(mostly(-3.2, 3.2)),
@@ -936,7 +915,6 @@ proptest! {
     /// As `bad_parameters_are_named_and_accepted_ones_are_safe`, every
     /// function checked.
     #[test]
-    #[ignore = "bug: Arm::new accepts parameters whose rod inertias overflow, see found_bugs.rs"]
     fn bad_parameters_are_named_and_accepted_ones_are_safe_strict(
         p in valid_params(), field in 0usize..28, value in nasty(),
         qd in vec3(mostly(-2.0, 2.0)), f in prop::array::uniform3(0.0f64..1.0),

@@ -328,14 +328,28 @@ impl Arm {
     /// general route that needs no closed form. Converges to the assembly
     /// mode nearest the guess.
     ///
-    /// Stops when |f|∞ ≤ `tol` (m); errors after `max_iter` iterations or
-    /// where Φz is singular.
+    /// Stops when |f|∞ ≤ `tol` (m); errors after `max_iter` iterations
+    /// (at most [`MAX_NEWTON_ITERATIONS`]), where Φz is singular or where an
+    /// iterate is no longer finite; [`Error::NotConverged`] then reports the
+    /// iterations actually taken and the last residual.
     pub fn closure_newton(&self, q: &Vector3, z0: &Vector4, tol: f64, max_iter: usize) -> Result<NewtonSolve> {
         check_finite("q", q.as_slice())?;
         check_finite("z0", z0.as_slice())?;
+        if !(tol >= 0.0 && tol.is_finite()) {
+            return Err(Error::InvalidOption { name: "tol", value: tol, requirement: "must be finite and >= 0 (m)" });
+        }
+        if max_iter > MAX_NEWTON_ITERATIONS {
+            return Err(Error::InvalidOption {
+                name: "max_iter",
+                value: max_iter as f64,
+                requirement: "must be <= 1000 (Newton converges in a handful of iterations or not at all)",
+            });
+        }
         let mut z = *z0;
         let mut residual = f64::INFINITY;
+        let mut iterations = 0;
         for it in 0..=max_iter {
+            iterations = it;
             let s = s_from(q, &z);
             let f = self.residual(&s);
             // amax skips NaN, so an iterate that blew up must be caught here.
@@ -347,7 +361,7 @@ impl Arm {
             if residual <= tol {
                 return Ok(NewtonSolve { z: z.map(wrap_angle), iterations: it, residual });
             }
-            if it == max_iter || !residual.is_finite() {
+            if it == max_iter {
                 break;
             }
             let phi_z: Matrix4 = self.phi_s(&s).fixed_view::<4, 4>(0, 3).into_owned();
@@ -356,9 +370,12 @@ impl Arm {
                 None => break,
             }
         }
-        Err(Error::NotConverged { iterations: max_iter, residual })
+        Err(Error::NotConverged { iterations, residual })
     }
 }
+
+/// Upper bound on [`Arm::closure_newton`]'s `max_iter`.
+pub const MAX_NEWTON_ITERATIONS: usize = 1000;
 
 /// Result of [`Arm::closure_newton`].
 #[derive(Debug, Clone, Copy, PartialEq)]

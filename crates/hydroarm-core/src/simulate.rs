@@ -349,10 +349,11 @@ impl Arm {
         // can be evaluated and the margin crossing is seen at a step end
         // and located; stages closer to the dead point (or past it, out of
         // the assembly domain) are shrunk away. The values are the same.
-        let mut inner_params = self.p.clone();
         let margin = self.p.dead_point_margin;
-        inner_params.dead_point_margin = 0.5 * margin;
-        let inner = Arm::new(inner_params)?;
+        // Only the margin changes, so the validated arm stays valid; going
+        // through Arm::new would refuse a half margin below the minimum.
+        let mut inner = self.clone();
+        inner.p.dead_point_margin = 0.5 * margin;
 
         let mut force = force;
         let rhs = |t: f64, y: &State| -> core::result::Result<State, RhsError<E>> {
