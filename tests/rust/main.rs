@@ -6,3 +6,7 @@ mod integrate;
 mod dynamics;
 mod ik;
 mod simulate;
+mod properties;
+mod properties_sim;
+mod found_bugs;
+mod threads;

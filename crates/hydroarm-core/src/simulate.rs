@@ -120,7 +120,8 @@ pub struct Crossing {
     /// tolerance of the crossing.
     pub t: f64,
     /// +1 if the coordinate (θ1, d4, d7 or |sin μ|) was increasing through
-    /// the limit, −1 if decreasing.
+    /// the limit, −1 if decreasing (along the direction of integration,
+    /// should t_span run backwards).
     pub direction: i8,
     /// q there.
     pub q: Vector3,
@@ -348,10 +349,11 @@ impl Arm {
         // can be evaluated and the margin crossing is seen at a step end
         // and located; stages closer to the dead point (or past it, out of
         // the assembly domain) are shrunk away. The values are the same.
-        let mut inner_params = self.p.clone();
         let margin = self.p.dead_point_margin;
-        inner_params.dead_point_margin = 0.5 * margin;
-        let inner = Arm::new(inner_params)?;
+        // Only the margin changes, so the validated arm stays valid; going
+        // through Arm::new would refuse a half margin below the minimum.
+        let mut inner = self.clone();
+        inner.p.dead_point_margin = 0.5 * margin;
 
         let mut force = force;
         let rhs = |t: f64, y: &State| -> core::result::Result<State, RhsError<E>> {

@@ -37,10 +37,13 @@ impl Direction {
     }
 }
 
+/// A boxed event function g(t, y).
+type EventFn<'a, const N: usize> = Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>;
+
 /// What an event watches.
 pub(crate) enum Watch<'a, const N: usize> {
     /// A user function g(t, y).
-    Function(Box<dyn FnMut(f64, &SVector<f64, N>) -> f64 + 'a>),
+    Function(EventFn<'a, N>),
     /// g = ±(y_index − value).
     Component { index: usize, value: f64, negate: bool },
 }
@@ -61,27 +64,24 @@ impl<'a, const N: usize> Event<'a, N> {
         Event { watch: Watch::Function(Box::new(g)), direction: Direction::Either, terminal: false }
     }
 
-    /// The event g = y[index] − value: component `index` of the state
-    /// crossing `value` (rising when y[index] increases through it).
+    /// The event g = y_index − value: component `index` of the state
+    /// crossing `value` (rising when y_index increases through it).
     ///
     /// Unlike the same function given to [`Event::new`], it is evaluated
-    /// inside a step as (y_old[index] − value) + Δ(θ), the dense output's
+    /// inside a step as (y_old,index − value) + Δ(θ), the dense output's
     /// increment added to the offset, so no digits are lost to cancellation
     /// near the crossing. That matters for a state that leaves the value
-    /// tangentially (y[index] = value with zero rate, as a body released at
+    /// tangentially (y_index = value with zero rate, as a body released at
     /// rest on a limit): the crossing is then located at the start to
     /// rounding, not where the departure first shows in the digits of y.
-    /// Panics if `index >= N`.
+    /// An `index >= N` makes the solve an [`crate::Error::InvalidOption`].
     pub fn component(index: usize, value: f64) -> Self {
-        assert!(index < N, "Event::component: index {index} out of range for a state of dimension {N}");
         Event { watch: Watch::Component { index, value, negate: false }, direction: Direction::Either, terminal: false }
     }
 
-    /// The event g = value − y[index] (the mirror of [`Event::component`]:
-    /// the non-negative side is y[index] ≤ value).
-    /// Panics if `index >= N`.
+    /// The event g = value − y_index (the mirror of [`Event::component`]:
+    /// the non-negative side is y_index ≤ value).
     pub fn component_below(index: usize, value: f64) -> Self {
-        assert!(index < N, "Event::component_below: index {index} out of range for a state of dimension {N}");
         Event { watch: Watch::Component { index, value, negate: true }, direction: Direction::Either, terminal: false }
     }
 
@@ -97,13 +97,31 @@ impl<'a, const N: usize> Event<'a, N> {
         self
     }
 
+    /// Checks a component event's index and value.
+    pub(crate) fn validate(&self) -> crate::Result<()> {
+        if let Watch::Component { index, value, .. } = self.watch {
+            if index >= N {
+                return Err(crate::Error::InvalidOption {
+                    name: "event component",
+                    value: index as f64,
+                    requirement: "must be below the state dimension",
+                });
+            }
+            if !value.is_finite() {
+                return Err(crate::Error::InvalidOption { name: "event value", value, requirement: "must be finite" });
+            }
+        }
+        Ok(())
+    }
+
     /// Evaluates g(t, y).
     #[inline]
     pub fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> f64 {
         match &mut self.watch {
             Watch::Function(f) => f(t, y),
             Watch::Component { index, value, negate } => {
-                let g = y[*index] - *value;
+                // An index out of range (refused by a solve) reads as NaN.
+                let g = y.get(*index).map_or(f64::NAN, |yi| yi - *value);
                 if *negate { -g } else { g }
             }
         }
@@ -185,13 +203,9 @@ pub(crate) fn locate(mut g: impl FnMut(f64) -> f64, g0: f64, g1: f64, tol: f64) 
             width_at_check = b - a;
             since_check = 0;
         }
+        // Keep x inside the bracket by tol/2 (a NaN x becomes a + tol/2).
         let margin = 0.5 * tol;
-        if !(x >= a + margin) {
-            x = a + margin;
-        }
-        if !(x <= b - margin) {
-            x = b - margin;
-        }
+        x = x.max(a + margin).min(b - margin);
         let fx = g(x);
         since_check += 1;
         if side(fx) == old {
