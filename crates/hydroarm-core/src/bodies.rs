@@ -87,6 +87,45 @@ pub(crate) const T6: usize = 6;
 
 /// The six moving bodies (2..=7) at (s, ṡ, s̈).
 pub(crate) fn bodies(arm: &Arm, k: &Config, sd: &Vector7, sdd: &Vector7) -> [Body; 6] {
+    struct Collect([Body; 6], usize);
+    impl VisitBody for Collect {
+        #[inline(always)]
+        fn visit(&mut self, b: &Body) {
+            self.0[self.1] = *b;
+            self.1 += 1;
+        }
+    }
+    let mut out = Collect([Body::EMPTY; 6], 0);
+    for_each_body(arm, k, sd, sdd, &mut out);
+    out.0
+}
+
+impl Body {
+    /// A zeroed body, to fill an array before the real ones are written.
+    const EMPTY: Body = Body {
+        m: 0.0,
+        j: 0.0,
+        x: Vector2::new(0.0, 0.0),
+        v: Vector2::new(0.0, 0.0),
+        a: Vector2::new(0.0, 0.0),
+        dir: Dir { c: 1.0, s: 0.0 },
+        w: 0.0,
+        al: 0.0,
+        ncols: 0,
+        cols: [(0, Vector2::new(0.0, 0.0), 0.0); 3],
+    };
+}
+
+/// What [`for_each_body`] calls on each body.
+pub(crate) trait VisitBody {
+    fn visit(&mut self, b: &Body);
+}
+
+/// Calls `visit` on each of the six moving bodies (2..=7) at (s, ṡ, s̈), in
+/// order. Inlined, each call sees a literal body (constant column count and
+/// indices), so the visitor's loops unroll and nothing goes through memory.
+#[inline(always)]
+pub(crate) fn for_each_body(arm: &Arm, k: &Config, sd: &Vector7, sdd: &Vector7, v: &mut impl VisitBody) {
     let p = &arm.p;
     let b = Vector2::new(0.0, p.l1);
     let a = Vector2::new(0.0, p.l10);
@@ -105,86 +144,84 @@ pub(crate) fn bodies(arm: &Arm, k: &Config, sd: &Vector7, sdd: &Vector7) -> [Bod
     let (h2, h3, h5, h6) = (p.l2 / 2.0, p.l3 / 2.0, p.l5 / 2.0, p.l6 / 2.0);
     let f_arm = b + u2 * p.l2;
     let h_pin = b + u2 * p.l23;
-    [
-        // 2: boom, B + (l2/2) u(θ2)
-        Body {
-            m: p.m2,
-            j: arm.inertia[2],
-            x: b + u2 * h2,
-            v: n2 * (h2 * w2),
-            a: rot(h2, al2, w2, u2, n2),
-            dir: k.u2,
-            w: w2,
-            al: al2,
-            ncols: 1,
-            cols: [(T2, n2 * h2, 1.0), none, none],
-        },
-        // 3: barrel of cylinder 1, A + (l3/2) u(θ3)
-        Body {
-            m: p.m3,
-            j: arm.inertia[3],
-            x: a + u3 * h3,
-            v: n3 * (h3 * w3),
-            a: rot(h3, al3, w3, u3, n3),
-            dir: k.u3,
-            w: w3,
-            al: al3,
-            ncols: 1,
-            cols: [(T3, n3 * h3, 1.0), none, none],
-        },
-        // 4: rod of cylinder 1, A + (l3 + d4 − l4/2) u(θ3)
-        Body {
-            m: p.m4,
-            j: arm.inertia[4],
-            x: a + u3 * r4,
-            v: u3 * v4 + n3 * (r4 * w3),
-            a: u3 * a4 + n3 * (2.0 * v4 * w3) + rot(r4, al3, w3, u3, n3),
-            dir: k.u3,
-            w: w3,
-            al: al3,
-            ncols: 2,
-            cols: [(D4, u3, 0.0), (T3, n3 * r4, 1.0), none],
-        },
-        // 5: arm, F + (l5/2) u(θ2 + θ5)
-        Body {
-            m: p.m5,
-            j: arm.inertia[5],
-            x: f_arm + u25 * h5,
-            v: n2 * (p.l2 * w2) + n25 * (h5 * w25),
-            a: rot(p.l2, al2, w2, u2, n2) + rot(h5, al25, w25, u25, n25),
-            dir: k.u25,
-            w: w25,
-            al: al25,
-            ncols: 2,
-            cols: [(T2, n2 * p.l2 + n25 * h5, 1.0), (T5, n25 * h5, 1.0), none],
-        },
-        // 6: barrel of cylinder 2, H + (l6/2) u(θ2 + θ6)
-        Body {
-            m: p.m6,
-            j: arm.inertia[6],
-            x: h_pin + u26 * h6,
-            v: n2 * (p.l23 * w2) + n26 * (h6 * w26),
-            a: rot(p.l23, al2, w2, u2, n2) + rot(h6, al26, w26, u26, n26),
-            dir: k.u26,
-            w: w26,
-            al: al26,
-            ncols: 2,
-            cols: [(T2, n2 * p.l23 + n26 * h6, 1.0), (T6, n26 * h6, 1.0), none],
-        },
-        // 7: rod of cylinder 2, H + (l6 + d7 − l7/2) u(θ2 + θ6)
-        Body {
-            m: p.m7,
-            j: arm.inertia[7],
-            x: h_pin + u26 * r7,
-            v: n2 * (p.l23 * w2) + u26 * v7 + n26 * (r7 * w26),
-            a: rot(p.l23, al2, w2, u2, n2) + u26 * a7 + n26 * (2.0 * v7 * w26) + rot(r7, al26, w26, u26, n26),
-            dir: k.u26,
-            w: w26,
-            al: al26,
-            ncols: 3,
-            cols: [(D7, u26, 0.0), (T2, n2 * p.l23 + n26 * r7, 1.0), (T6, n26 * r7, 1.0)],
-        },
-    ]
+    // 2: boom, B + (l2/2) u(θ2)
+    v.visit(&Body {
+        m: p.m2,
+        j: arm.inertia[2],
+        x: b + u2 * h2,
+        v: n2 * (h2 * w2),
+        a: rot(h2, al2, w2, u2, n2),
+        dir: k.u2,
+        w: w2,
+        al: al2,
+        ncols: 1,
+        cols: [(T2, n2 * h2, 1.0), none, none],
+    });
+    // 3: barrel of cylinder 1, A + (l3/2) u(θ3)
+    v.visit(&Body {
+        m: p.m3,
+        j: arm.inertia[3],
+        x: a + u3 * h3,
+        v: n3 * (h3 * w3),
+        a: rot(h3, al3, w3, u3, n3),
+        dir: k.u3,
+        w: w3,
+        al: al3,
+        ncols: 1,
+        cols: [(T3, n3 * h3, 1.0), none, none],
+    });
+    // 4: rod of cylinder 1, A + (l3 + d4 − l4/2) u(θ3)
+    v.visit(&Body {
+        m: p.m4,
+        j: arm.inertia[4],
+        x: a + u3 * r4,
+        v: u3 * v4 + n3 * (r4 * w3),
+        a: u3 * a4 + n3 * (2.0 * v4 * w3) + rot(r4, al3, w3, u3, n3),
+        dir: k.u3,
+        w: w3,
+        al: al3,
+        ncols: 2,
+        cols: [(D4, u3, 0.0), (T3, n3 * r4, 1.0), none],
+    });
+    // 5: arm, F + (l5/2) u(θ2 + θ5)
+    v.visit(&Body {
+        m: p.m5,
+        j: arm.inertia[5],
+        x: f_arm + u25 * h5,
+        v: n2 * (p.l2 * w2) + n25 * (h5 * w25),
+        a: rot(p.l2, al2, w2, u2, n2) + rot(h5, al25, w25, u25, n25),
+        dir: k.u25,
+        w: w25,
+        al: al25,
+        ncols: 2,
+        cols: [(T2, n2 * p.l2 + n25 * h5, 1.0), (T5, n25 * h5, 1.0), none],
+    });
+    // 6: barrel of cylinder 2, H + (l6/2) u(θ2 + θ6)
+    v.visit(&Body {
+        m: p.m6,
+        j: arm.inertia[6],
+        x: h_pin + u26 * h6,
+        v: n2 * (p.l23 * w2) + n26 * (h6 * w26),
+        a: rot(p.l23, al2, w2, u2, n2) + rot(h6, al26, w26, u26, n26),
+        dir: k.u26,
+        w: w26,
+        al: al26,
+        ncols: 2,
+        cols: [(T2, n2 * p.l23 + n26 * h6, 1.0), (T6, n26 * h6, 1.0), none],
+    });
+    // 7: rod of cylinder 2, H + (l6 + d7 − l7/2) u(θ2 + θ6)
+    v.visit(&Body {
+        m: p.m7,
+        j: arm.inertia[7],
+        x: h_pin + u26 * r7,
+        v: n2 * (p.l23 * w2) + u26 * v7 + n26 * (r7 * w26),
+        a: rot(p.l23, al2, w2, u2, n2) + u26 * a7 + n26 * (2.0 * v7 * w26) + rot(r7, al26, w26, u26, n26),
+        dir: k.u26,
+        w: w26,
+        al: al26,
+        ncols: 3,
+        cols: [(D7, u26, 0.0), (T2, n2 * p.l23 + n26 * r7, 1.0), (T6, n26 * r7, 1.0)],
+    });
 }
 
 /// The generalized forces of Lagrange's equations for all bodies,
@@ -198,20 +235,25 @@ pub(crate) fn bodies(arm: &Arm, k: &Config, sd: &Vector7, sdd: &Vector7) -> [Bod
 /// Q_ρ = m(ρ̈ − ρθ̇1²), Q_h = m(ḧ + g), Q_φ = J(φ̈ + θ̇1² sin φ cos φ);
 /// F is the sum of these pulled back through the body's Jacobian in s.
 pub(crate) fn generalized_forces(arm: &Arm, bodies: &[Body; 6], w1: f64, al1: f64) -> Vector7 {
-    let g = arm.p.g;
     let mut f = Vector7::zeros();
-    let w1sq = w1 * w1;
     for b in bodies {
-        let (rho, rho_d) = (b.x[0], b.v[0]);
-        let (c, s) = (b.dir.c, b.dir.s);
-        f[0] += (b.m * rho * rho + b.j * c * c) * al1 + 2.0 * (b.m * rho * rho_d - b.j * c * s * b.w) * w1;
-        let q_rh = Vector2::new(b.m * (b.a[0] - rho * w1sq), b.m * (b.a[1] + g));
-        let q_phi = b.j * (b.al + w1sq * s * c);
-        for &(i, d_rh, d_phi) in &b.cols[..b.ncols] {
-            f[i] += d_rh.dot(&q_rh) + d_phi * q_phi;
-        }
+        add_generalized_force(b, arm.p.g, w1, al1, &mut f);
     }
     f
+}
+
+/// One body's share of [`generalized_forces`], added into `f`.
+#[inline(always)]
+pub(crate) fn add_generalized_force(b: &Body, g: f64, w1: f64, al1: f64, f: &mut Vector7) {
+    let w1sq = w1 * w1;
+    let (rho, rho_d) = (b.x[0], b.v[0]);
+    let (c, s) = (b.dir.c, b.dir.s);
+    f[0] += (b.m * rho * rho + b.j * c * c) * al1 + 2.0 * (b.m * rho * rho_d - b.j * c * s * b.w) * w1;
+    let q_rh = Vector2::new(b.m * (b.a[0] - rho * w1sq), b.m * (b.a[1] + g));
+    let q_phi = b.j * (b.al + w1sq * s * c);
+    for &(i, d_rh, d_phi) in &b.cols[..b.ncols] {
+        f[i] += d_rh.dot(&q_rh) + d_phi * q_phi;
+    }
 }
 
 /// Kinetic energy T = Σ ½m(ρ̇² + ḣ² + ρ²θ̇1²) + ½J(φ̇² + θ̇1² cos²φ) (J).

@@ -40,20 +40,21 @@ impl Triangle {
     /// loop's column of −Φz⁻¹Φq.
     #[inline]
     pub fn d1(&self) -> (f64, f64) {
-        let da = -1.0 / (self.ell * self.sin_mu);
-        let dc = -self.cos_mu / (self.len * self.sin_mu);
-        (da, dc)
+        let inv_s = 1.0 / self.sin_mu;
+        (-inv_s / self.ell, -self.cos_mu * inv_s / self.len)
     }
 
     /// (d²a/dd², d²c/dd²), from differentiating [`Triangle::d1`] once more
     /// along the stroke (dL/dd = 1, dμ/dd = da/dd − dc/dd).
     #[inline]
     pub fn d2(&self) -> (f64, f64) {
-        let (da, dc) = self.d1();
+        // One division by sin μ and the reciprocals of ℓ and L (which do
+        // not wait for the closure) replace six divisions.
+        let (inv_s, inv_ell, inv_len) = (1.0 / self.sin_mu, 1.0 / self.ell, 1.0 / self.len);
+        let (da, dc) = (-inv_s * inv_ell, -self.cos_mu * inv_s * inv_len);
         let dmu = da - dc;
-        let s = self.sin_mu;
-        let dda = self.cos_mu * dmu / (self.ell * s * s);
-        let ddc = dmu / (self.len * s * s) + self.cos_mu / (self.len * self.len * s);
+        let dda = self.cos_mu * dmu * inv_ell * inv_s * inv_s;
+        let ddc = (dmu * inv_s + self.cos_mu * inv_len) * inv_len * inv_s;
         (dda, ddc)
     }
 }
@@ -180,9 +181,9 @@ pub(crate) fn dead_point_error(lp: Loop, tri: &[Triangle; 2], margin: f64, q: &V
 /// product so that it keeps full relative precision near a dead point
 /// (x → ±1), where 1 − x² would cancel.
 #[inline]
-fn heron(a: f64, b: f64, len: f64) -> f64 {
+fn heron(a: f64, b: f64, len: f64, inv_2ab: f64) -> f64 {
     let prod = (a + b - len) * (a + b + len) * (len - a + b) * (len + a - b);
-    prod.max(0.0).sqrt() / (2.0 * a * b)
+    prod.max(0.0).sqrt() * inv_2ab
 }
 
 /// Closes one triangle in closed form. `x` is the cosine-law ratio that
@@ -215,10 +216,11 @@ impl Arm {
         let [t1, t2] = tri;
         let margin = self.p.dead_point_margin;
         let dead_point = dead_point_of(&tri, margin);
+        let (z2, z3, z5, z6) = (t1.sa.atan2(t1.ca), t1.sc.atan2(t1.cc), t2.sa.atan2(t2.ca), t2.sc.atan2(t2.cc));
         Ok(Closure {
             q: *q,
-            z: Vector4::new(t1.sa.atan2(t1.ca), t1.sc.atan2(t1.cc), t2.sa.atan2(t2.ca), t2.sc.atan2(t2.cc)),
-            mu: Vector2::new(t1.sin_mu.atan2(t1.cos_mu), t2.sin_mu.atan2(t2.cos_mu)),
+            z: Vector4::new(z2, z3, z5, z6),
+            mu: Vector2::new(wrap_difference(z2, z3), wrap_difference(z5, z6)),
             sin_mu: Vector2::new(t1.sin_mu, t2.sin_mu),
             dead_point,
             margin,
@@ -228,6 +230,7 @@ impl Arm {
 
     /// The two closed triangles at q, without the angles themselves (no
     /// atan2: the dynamics needs only sines and cosines).
+    #[inline(always)]
     pub(crate) fn triangles(&self, q: &Vector3, mode1: AssemblyMode, mode2: AssemblyMode) -> Result<[Triangle; 2]> {
         check_finite("q", q.as_slice())?;
         let p = &self.p;
@@ -239,10 +242,12 @@ impl Arm {
         if !(l1c > 0.0) {
             return Err(Error::OutOfAssembly { lp: Loop::One, stroke: "d4", value: d4, min: dom1.0, max: dom1.1 });
         }
-        let s2 = close_loop(Loop::One, (l1c * l1c - p.l11 * p.l11 - p.l22 * p.l22) / (2.0 * p.l11 * p.l22), d4, dom1)?;
-        let c2 = mode1.sign() * heron(p.l11, p.l22, l1c);
-        let c3 = p.l22 * c2 / l1c;
-        let s3 = (p.l22 * s2 + p.l11) / l1c;
+        let k1 = 1.0 / (2.0 * p.l11 * p.l22);
+        let s2 = close_loop(Loop::One, (l1c * l1c - p.l11 * p.l11 - p.l22 * p.l22) * k1, d4, dom1)?;
+        let c2 = mode1.sign() * heron(p.l11, p.l22, l1c, k1);
+        let inv1 = 1.0 / l1c;
+        let c3 = p.l22 * c2 * inv1;
+        let s3 = (p.l22 * s2 + p.l11) * inv1;
 
         // Loop 2: |G − H|² = L2² = l21² + l51² + 2 l21 l51 cos θ5.
         let l2c = p.l6 + d7;
@@ -250,10 +255,12 @@ impl Arm {
         if !(l2c > 0.0) {
             return Err(Error::OutOfAssembly { lp: Loop::Two, stroke: "d7", value: d7, min: dom2.0, max: dom2.1 });
         }
-        let c5 = close_loop(Loop::Two, (l2c * l2c - p.l51 * p.l51 - p.l21 * p.l21) / (2.0 * p.l51 * p.l21), d7, dom2)?;
-        let s5 = mode2.sign() * heron(p.l51, p.l21, l2c);
-        let c6 = (p.l51 * c5 + p.l21) / l2c;
-        let s6 = p.l51 * s5 / l2c;
+        let k2 = 1.0 / (2.0 * p.l51 * p.l21);
+        let c5 = close_loop(Loop::Two, (l2c * l2c - p.l51 * p.l51 - p.l21 * p.l21) * k2, d7, dom2)?;
+        let s5 = mode2.sign() * heron(p.l51, p.l21, l2c, k2);
+        let inv2 = 1.0 / l2c;
+        let c6 = (p.l51 * c5 + p.l21) * inv2;
+        let s6 = p.l51 * s5 * inv2;
 
         let tri = |ell: f64, len: f64, ca: f64, sa: f64, cc: f64, sc: f64| Triangle {
             ell,
@@ -393,4 +400,19 @@ pub struct NewtonSolve {
 pub fn wrap_angle(a: f64) -> f64 {
     let (s, c) = a.sin_cos();
     s.atan2(c)
+}
+
+/// a − b for two angles in (−π, π], wrapped into (−π, π] without a
+/// transcendental call.
+#[inline]
+fn wrap_difference(a: f64, b: f64) -> f64 {
+    use core::f64::consts::PI;
+    let d = a - b;
+    if d > PI {
+        d - 2.0 * PI
+    } else if d <= -PI {
+        d + 2.0 * PI
+    } else {
+        d
+    }
 }

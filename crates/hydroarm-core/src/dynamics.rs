@@ -9,7 +9,10 @@
 //! error, not a NaN) a state inside a loop's dead-point margin.
 
 use crate::arm::Arm;
-use crate::bodies::{bodies, generalized_forces, kinetic_energy, potential_energy, Body, Config, Dir, D4, D7, T2, T3, T5, T6};
+use crate::bodies::{
+    add_generalized_force, bodies, for_each_body, kinetic_energy, potential_energy, Body, Config, Dir, VisitBody, D4, D7, T2, T3, T5,
+    T6,
+};
 use crate::closure::{dead_point_error, dead_point_of, Triangle};
 use crate::error::{check_finite, check_result, Error, Result};
 use crate::{Matrix3, Vector2, Vector3, Vector4, Vector7};
@@ -46,16 +49,28 @@ struct Pass {
     tri: [Triangle; 2],
     /// (dθ2/dd4, dθ3/dd4, dθ5/dd7, dθ6/dd7): the non-trivial entries of R.
     r: [f64; 4],
-    bodies: [Body; 6],
+    /// The configuration and ṡ the bodies were evaluated at (for energy).
+    k: Config,
+    sd: Vector7,
     /// F = M s̈ + C ṡ + g (7).
     f: Vector7,
+    /// M̄ (only where asked for).
+    mbar: Matrix3,
 }
 
 impl Arm {
     /// Closes the loops, checks the dead-point margin and runs the bodies at
     /// ṡ = R q̇, s̈ = R q̈ + Ṙ q̇ (MODEL.md §5).
-    #[inline]
+    #[inline(always)]
     fn pass(&self, q: &Vector3, qd: &Vector3, qdd: &Vector3) -> Result<Pass> {
+        self.pass_with(q, qd, qdd, false)
+    }
+
+    /// As [`Arm::pass`]; with `want_mass` it also sums M̄ in the same pass
+    /// over the bodies. Inlined so that each caller gets the pass
+    /// specialised to its `want_mass` and its visitor fully unrolled.
+    #[inline(always)]
+    fn pass_with(&self, q: &Vector3, qd: &Vector3, qdd: &Vector3, want_mass: bool) -> Result<Pass> {
         check_finite("qd", qd.as_slice())?;
         check_finite("qdd", qdd.as_slice())?;
         let tri = self.triangles(q, self.p.loop1_mode, self.p.loop2_mode)?;
@@ -87,9 +102,30 @@ impl Arm {
             u25: u2.plus(Dir { c: t2.ca, s: t2.sa }),
             u26: u2.plus(Dir { c: t2.cc, s: t2.sc }),
         };
-        let bodies = bodies(self, &k, &sd, &sdd);
-        let f = generalized_forces(self, &bodies, qd[0], qdd[0]);
-        Ok(Pass { tri, r: [d2, d3, d5, d6], bodies, f })
+        let r = [d2, d3, d5, d6];
+        let (g, w1, al1) = (self.p.g, qd[0], qdd[0]);
+        let mut f = Vector7::zeros();
+        let mut mbar = Matrix3::zeros();
+        struct Acc<'a> {
+            g: f64,
+            w1: f64,
+            al1: f64,
+            r: [f64; 4],
+            want_mass: bool,
+            f: &'a mut Vector7,
+            mbar: &'a mut Matrix3,
+        }
+        impl VisitBody for Acc<'_> {
+            #[inline(always)]
+            fn visit(&mut self, b: &Body) {
+                add_generalized_force(b, self.g, self.w1, self.al1, self.f);
+                if self.want_mass {
+                    add_mass(b, &self.r, self.mbar);
+                }
+            }
+        }
+        for_each_body(self, &k, &sd, &sdd, &mut Acc { g, w1, al1, r, want_mass, f: &mut f, mbar: &mut mbar });
+        Ok(Pass { tri, r, k, sd, f, mbar })
     }
 
     /// Rᵀ F for R = [I₃; −Φz⁻¹Φq], using its sparsity.
@@ -154,11 +190,9 @@ impl Arm {
     /// [`Error::NotPositiveDefinite`] where M̄ is not positive definite.
     pub fn forward_dynamics(&self, q: &Vector3, qd: &Vector3, tau: &Vector3) -> Result<Vector3> {
         check_finite("tau", tau.as_slice())?;
-        let pass = self.pass(q, qd, &Vector3::zeros())?;
+        let pass = self.pass_with(q, qd, &Vector3::zeros(), true)?;
         let bias = Self::project(&pass.r, &pass.f);
-        let mbar = mass_from_bodies(&pass.bodies, &pass.r);
-        let chol = mbar.cholesky().ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
-        let qdd = chol.solve(&(tau - bias));
+        let qdd = solve_block_spd(&pass.mbar, &(tau - bias)).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
         check_result("forward dynamics", qdd.as_slice())?;
         Ok(qdd)
     }
@@ -166,10 +200,9 @@ impl Arm {
     /// The projected mass matrix M̄ = RᵀMR (3×3) at q, from the bodies'
     /// partial velocities. θ1 decouples: M̄ is block-diagonal (1 + 2).
     pub fn mass_matrix(&self, q: &Vector3) -> Result<Matrix3> {
-        let pass = self.pass(q, &Vector3::zeros(), &Vector3::zeros())?;
-        let m = mass_from_bodies(&pass.bodies, &pass.r);
-        check_result("projected mass matrix", m.as_slice())?;
-        Ok(m)
+        let pass = self.pass_with(q, &Vector3::zeros(), &Vector3::zeros(), true)?;
+        check_result("projected mass matrix", pass.mbar.as_slice())?;
+        Ok(pass.mbar)
     }
 
     /// The velocity terms C̄ q̇ of paper eq. (22) (N·m, N, N):
@@ -191,8 +224,9 @@ impl Arm {
     /// Kinetic, potential and total energy at (q, q̇) (J), MODEL.md §4.
     pub fn energy(&self, q: &Vector3, qd: &Vector3) -> Result<Energy> {
         let pass = self.pass(q, qd, &Vector3::zeros())?;
-        let kinetic = kinetic_energy(&pass.bodies, qd[0]);
-        let potential = potential_energy(self, &pass.bodies);
+        let bodies = bodies(self, &pass.k, &pass.sd, &Vector7::zeros());
+        let kinetic = kinetic_energy(&bodies, qd[0]);
+        let potential = potential_energy(self, &bodies);
         let e = Energy { kinetic, potential, total: kinetic + potential };
         check_result("energy", &[e.kinetic, e.potential, e.total])?;
         Ok(e)
@@ -209,35 +243,45 @@ fn solve_loop_transposed(t: &Triangle, r1: f64, r2: f64) -> Vector2 {
     Vector2::new((d * r1 - b * r2) / det, (a * r2 - c * r1) / det)
 }
 
-/// M̄ = Σ m (PR)ᵀ(PR) + J (pφR)ᵀ(pφR) over the bodies, plus
-/// Σ(mρ² + J cos²φ) for θ1; `r` holds R's non-trivial entries.
-#[inline]
-fn mass_from_bodies(bodies: &[Body; 6], r: &[f64; 4]) -> Matrix3 {
-    let mut m = Matrix3::zeros();
-    for b in bodies {
-        m[(0, 0)] += b.m * b.x[0] * b.x[0] + b.j * b.dir.c * b.dir.c;
-        // Partial velocities of the body per unit ḋ4 and per unit ḋ7.
-        let (mut v4, mut w4, mut v7, mut w7) = (Vector2::zeros(), 0.0, Vector2::zeros(), 0.0);
-        for &(i, d, p) in &b.cols[..b.ncols] {
-            let (k4, k7) = match i {
-                D4 => (1.0, 0.0),
-                D7 => (0.0, 1.0),
-                T2 => (r[0], 0.0),
-                T3 => (r[1], 0.0),
-                T5 => (0.0, r[2]),
-                T6 => (0.0, r[3]),
-                _ => (0.0, 0.0),
-            };
-            v4 += d * k4;
-            w4 += p * k4;
-            v7 += d * k7;
-            w7 += p * k7;
-        }
-        m[(1, 1)] += b.m * v4.dot(&v4) + b.j * w4 * w4;
-        m[(2, 2)] += b.m * v7.dot(&v7) + b.j * w7 * w7;
-        let off = b.m * v4.dot(&v7) + b.j * w4 * w7;
-        m[(1, 2)] += off;
-        m[(2, 1)] += off;
+/// Adds one body's share of M̄ = Σ m (PR)ᵀ(PR) + J (pφR)ᵀ(pφR), plus
+/// mρ² + J cos²φ for θ1, into `m`; `r` holds R's non-trivial entries.
+#[inline(always)]
+fn add_mass(b: &Body, r: &[f64; 4], m: &mut Matrix3) {
+    m[(0, 0)] += b.m * b.x[0] * b.x[0] + b.j * b.dir.c * b.dir.c;
+    // Partial velocities of the body per unit ḋ4 and per unit ḋ7.
+    let (mut v4, mut w4, mut v7, mut w7) = (Vector2::zeros(), 0.0, Vector2::zeros(), 0.0);
+    for &(i, d, p) in &b.cols[..b.ncols] {
+        let (k4, k7) = match i {
+            D4 => (1.0, 0.0),
+            D7 => (0.0, 1.0),
+            T2 => (r[0], 0.0),
+            T3 => (r[1], 0.0),
+            T5 => (0.0, r[2]),
+            T6 => (0.0, r[3]),
+            _ => (0.0, 0.0),
+        };
+        v4 += d * k4;
+        w4 += p * k4;
+        v7 += d * k7;
+        w7 += p * k7;
     }
-    m
+    m[(1, 1)] += b.m * v4.dot(&v4) + b.j * w4 * w4;
+    m[(2, 2)] += b.m * v7.dot(&v7) + b.j * w7 * w7;
+    let off = b.m * v4.dot(&v7) + b.j * w4 * w7;
+    m[(1, 2)] += off;
+    m[(2, 1)] += off;
+}
+
+/// Solves M̄ x = b for the block-diagonal (1 + 2) M̄ in closed form (θ1
+/// decouples; Cramer's rule on the 2×2 block); `None` where M̄ is not
+/// positive definite (a non-positive pivot or determinant, NaN included).
+#[inline]
+fn solve_block_spd(m: &Matrix3, b: &Vector3) -> Option<Vector3> {
+    let (m0, a, off, c) = (m[(0, 0)], m[(1, 1)], m[(1, 2)], m[(2, 2)]);
+    let det = a * c - off * off;
+    if !(m0 > 0.0 && a > 0.0 && det > 0.0) {
+        return None;
+    }
+    let inv = 1.0 / det;
+    Some(Vector3::new(b[0] / m0, (c * b[1] - off * b[2]) * inv, (a * b[2] - off * b[1]) * inv))
 }

@@ -73,7 +73,13 @@ impl Arm {
     /// End-effector position E (m) at q: ρE = l2 cos θ2 + l5 cos(θ2+θ5),
     /// hE = l1 + l2 sin θ2 + l5 sin(θ2+θ5) (MODEL.md §2).
     pub fn ee_position(&self, q: &Vector3) -> Result<Vector3> {
-        Ok(self.points_at(&self.closure(q)?).e)
+        // Only sines and cosines are needed: no atan2.
+        let [t1, t2] = self.triangles(q, self.p.loop1_mode, self.p.loop2_mode)?;
+        let p = &self.p;
+        let (s1, c1) = q[0].sin_cos();
+        let (c25, s25) = (t1.ca * t2.ca - t1.sa * t2.sa, t1.sa * t2.ca + t1.ca * t2.sa);
+        let rho = p.l2 * t1.ca + p.l5 * c25;
+        Ok(Vector3::new(rho * c1, rho * s1, p.l1 + p.l2 * t1.sa + p.l5 * s25))
     }
 
     /// End-effector pose H0E (4×4 homogeneous, paper eq. (1)): rotation
