@@ -161,7 +161,7 @@ def test_bad_options(kwargs, exc, match):
 
 def test_bad_initial_state():
     arm = hydroarm.Arm()
-    with pytest.raises(hydroarm.InputError, match=r"q\[1\] = NaN"):
+    with pytest.raises(hydroarm.InputError, match=r"q0\[1\] = NaN"):
         arm.simulate([0.0, np.nan, 0.1], QD0, 1.0, "paper")
     with pytest.raises(hydroarm.InputError, match=r"q0 must have shape \(3,\)"):
         arm.simulate(np.zeros((2, 3)), QD0, 1.0, "paper")

@@ -302,7 +302,7 @@ fn invalid_starts_and_options_are_errors() {
     assert!(matches!(run(Vector3::new(0.0, 0.35, 0.1), z, &d), Err(Error::OutOfAssembly { lp: Loop::One, .. })));
     // At d7 = 1e-5, |sin μ2| < 0.01: inside loop 2's dead-point margin.
     assert!(matches!(run(Vector3::new(0.0, 0.1, 1e-5), z, &d), Err(Error::DeadPoint { lp: Loop::Two, .. })));
-    assert!(matches!(run(Vector3::new(0.0, 0.1, 0.1), Vector3::new(f64::NAN, 0.0, 0.0), &d), Err(Error::NonFinite { name: "qd", .. })));
+    assert!(matches!(run(Vector3::new(0.0, 0.1, 0.1), Vector3::new(f64::NAN, 0.0, 0.0), &d), Err(Error::NonFinite { name: "qd0", .. })));
     let bad = SimOptions::with_tolerances(-1.0, 1e-9);
     assert!(matches!(run(Vector3::new(0.0, 0.1, 0.1), z, &bad), Err(Error::InvalidOption { name: "rtol", .. })));
     let bad = SimOptions::default().t_eval(vec![0.5, 2.0]);

@@ -19,6 +19,10 @@ pub fn fk_inputs(t: f64) -> (Vector3, Vector3, Vector3) {
 
 /// The closed-form end-effector path E(t) printed in paper §2.3 (m). It is
 /// the forward-kinematics path of [`fk_inputs`] for the paper's arm.
+///
+/// Its square roots are real only for t ∈ [−5, 35] s; outside that (and for
+/// a non-finite t) the result is NaN, which every consumer (IK, the Python
+/// binding) refuses as a non-finite input.
 pub fn ik_path(t: f64) -> Vector3 {
     let (s1, c1) = (PI * t / 18.0).sin_cos();
     let r1 = (92_160_000.0 - ((t + 100.0).powi(2) - 10_000.0).powi(2)).sqrt();

@@ -340,7 +340,9 @@ impl Arm {
         F: FnMut(f64, &Vector3, &Vector3) -> core::result::Result<Vector3, E>,
     {
         check_finite("t_span", &[t_span.0, t_span.1])?;
-        // Validates q0, q̇0: finite, assembled, outside the dead-point margin.
+        check_finite("q0", q0.as_slice())?;
+        check_finite("qd0", qd0.as_slice())?;
+        // Validates the start: assembled, outside the dead-point margin.
         self.energy(&q0, &qd0)?;
         options.integrator.validate()?;
 
