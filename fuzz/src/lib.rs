@@ -512,7 +512,7 @@ fn flat_params_field(d: &Description, e: &Error) {
 fn build_params(p: Params) -> hydroarm::Result<Arm> {
     let valid = p.validate();
     let d = p.to_description();
-    let r = Arm::new(p);
+    let r = hydroarm::paper::arm(&p);
     match &r {
         Err(Error::InvalidParameter { name, .. }) => {
             assert!(describe::names_a_param(name), "parameter error names no parameter: {name}");
@@ -966,7 +966,7 @@ fn check_ik(arm: &Ar, target: &Vector3, pitch: Option<f64>, sols: &[hydroarm::Ik
             assert!((e - target).amax() <= tol || known("ik target"), "ik solution {:?} puts the tool at {e:?}, target {target:?}", s.q);
         }
         if let (Some(p), Ok(tp)) = (pitch, arm.tool_pitch(&s.q)) {
-            let d = hydroarm::model::wrap_angle(tp - p).abs();
+            let d = hydroarm::check_route::wrap_angle(tp - p).abs();
             assert!(d <= 1e-6 || known("ik pitch"), "ik solution {:?} has pitch {tp}, asked {p}", s.q);
         }
     }

@@ -2,7 +2,7 @@
 //! the residual, Newton–Raphson and finite differences, the paper's eq. (1),
 //! and the errors of bad strokes, dead points and bad parameters.
 use crate::common::{deriv, deriv2, dm, dv, min_sin_mu, paper_points, random_q, sm, v4, Rng};
-use hydroarm::model::wrap_angle;
+use hydroarm::check_route::wrap_angle;
 use hydroarm::nalgebra::{DMatrix, Matrix3, SVector};
 use hydroarm::{Arm, AssemblyMode, Error, Params, Vector3};
 
@@ -45,7 +45,7 @@ fn all_modes() -> [(AssemblyMode, AssemblyMode); 4] {
 /// has no `closure_in_modes`: a mode is part of the arm's description (each
 /// triangle's side), so the other modes are the same arm built with them.
 fn arm_in_modes(m1: AssemblyMode, m2: AssemblyMode) -> Arm {
-    Arm::new(Params { loop1_mode: m1, loop2_mode: m2, ..Params::default() }).unwrap()
+    hydroarm::paper::arm(&Params { loop1_mode: m1, loop2_mode: m2, ..Params::default() }).unwrap()
 }
 
 /// f(s) of a closure, |f|∞.
@@ -239,7 +239,7 @@ fn pose_is_papers_eq_1() {
         let q = random_q(&arm, &mut rng, 0.0);
         let z = arm.closure(&q).unwrap().z;
         let (t1, t2, t5) = (q[0], z[0], z[2]);
-        let p = arm.params().unwrap();
+        let p = hydroarm::paper::Params::of(&arm).unwrap();
         let h = arm.pose(&q).unwrap();
         // Translation column as the paper prints it in eq. (1).
         let k = p.l5 * t2.sin() * t5.sin() - p.l5 * t5.cos() * t2.cos() - p.l2 * t2.cos();
@@ -318,7 +318,7 @@ fn dead_points_are_flagged_at_position_level_and_refused_for_rates() {
     }
     // Just inside the margin, and just outside it.
     let margin = arm.dead_point_margin();
-    assert_eq!(margin, arm.params().unwrap().dead_point_margin);
+    assert_eq!(margin, hydroarm::paper::Params::of(&arm).unwrap().dead_point_margin);
     let mut lo = 0.29;
     let mut hi = 0.3;
     for _ in 0..60 {
@@ -370,7 +370,7 @@ fn each_kind_of_bad_parameter_is_named() {
         let err = p.validate().unwrap_err();
         assert!(err.to_string().contains(name), "{name}: {err}");
         // (compared as text: a NaN value never equals itself)
-        assert_eq!(Arm::new(p).unwrap_err().to_string(), err.to_string());
+        assert_eq!(hydroarm::paper::arm(&p).unwrap_err().to_string(), err.to_string());
     }
 }
 

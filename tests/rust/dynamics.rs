@@ -77,7 +77,7 @@ fn rel(a: &[f64], b: &[f64], floor: f64) -> f64 {
 }
 
 fn kkt_agrees_for(params: Params, seed: u64) {
-    let arm = Arm::new(params).unwrap();
+    let arm = hydroarm::paper::arm(&params).unwrap();
     let mut rng = Rng::new(seed);
     let mut worst = [0.0f64; 4];
     for _ in 0..1000 {
@@ -124,7 +124,7 @@ fn projected_equations_agree_with_the_full_dae_changed_arm() {
 #[test]
 fn kane_route_agrees_with_matrix_route() {
     for params in [Params::default(), changed_params(), Params::paper_massless_cylinders()] {
-        let arm = Arm::new(params).unwrap();
+        let arm = hydroarm::paper::arm(&params).unwrap();
         let mut rng = Rng::new(5);
         for _ in 0..1000 {
             let q = random_q(&arm, &mut rng, 0.05);
@@ -146,7 +146,7 @@ fn kane_route_agrees_with_matrix_route() {
 #[test]
 fn forward_of_inverse_is_identity() {
     for params in [Params::default(), changed_params()] {
-        let arm = Arm::new(params).unwrap();
+        let arm = hydroarm::paper::arm(&params).unwrap();
         let mut rng = Rng::new(7);
         let mut worst = 0.0f64;
         for _ in 0..2000 {
@@ -165,7 +165,7 @@ fn forward_of_inverse_is_identity() {
 #[test]
 fn mass_matrix_is_symmetric_positive_definite_over_the_stroke_range() {
     let arm = Arm::default();
-    let p = arm.params().unwrap().clone();
+    let p = hydroarm::paper::Params::of(&arm).unwrap().clone();
     let mut min_eig = f64::INFINITY;
     for i in 0..=40 {
         for j in 0..=40 {
@@ -192,7 +192,7 @@ fn mass_matrix_is_the_hessian_of_the_papers_kinetic_energy() {
     // M_ij = T(e_i + e_j) − T(e_i) − T(e_j) for a quadratic form; T from the
     // paper's r_Ci and ω_i with velocities by finite differences.
     for params in [Params::default(), changed_params()] {
-        let arm = Arm::new(params.clone()).unwrap();
+        let arm = hydroarm::paper::arm(&params.clone()).unwrap();
         let mut rng = Rng::new(3);
         for _ in 0..20 {
             let q = random_q(&arm, &mut rng, 0.05);
@@ -215,7 +215,7 @@ fn mass_matrix_is_the_hessian_of_the_papers_kinetic_energy() {
 #[test]
 fn coriolis_terms_match_christoffel_symbols_of_m() {
     // (Cṡ)_k = Σ_ij (∂M_ki/∂s_j − ½ ∂M_ij/∂s_k) ṡ_i ṡ_j, ∂M by central differences.
-    let arm = Arm::new(changed_params()).unwrap();
+    let arm = hydroarm::paper::arm(&changed_params()).unwrap();
     let mut rng = Rng::new(9);
     for _ in 0..20 {
         let q = random_q(&arm, &mut rng, 0.05);
@@ -244,7 +244,7 @@ fn coriolis_terms_match_christoffel_symbols_of_m() {
 #[test]
 fn gravity_is_the_gradient_of_the_papers_potential() {
     let params = changed_params();
-    let arm = Arm::new(params.clone()).unwrap();
+    let arm = hydroarm::paper::arm(&params.clone()).unwrap();
     let mut rng = Rng::new(4);
     for _ in 0..50 {
         let q = random_q(&arm, &mut rng, 0.05);
@@ -265,7 +265,7 @@ fn gravity_is_the_gradient_of_the_papers_potential() {
 #[test]
 fn kinetic_energy_matches_the_papers_bodies() {
     let params = changed_params();
-    let arm = Arm::new(params.clone()).unwrap();
+    let arm = hydroarm::paper::arm(&params.clone()).unwrap();
     let mut rng = Rng::new(14);
     for _ in 0..100 {
         let q = random_q(&arm, &mut rng, 0.05);
@@ -301,7 +301,7 @@ fn power_balance_along_the_papers_path() {
 #[test]
 fn power_balance_at_random_states() {
     // dE/dt = τq·q̇ for any motion (q, q̇, q̈): differentiate along q + q̇ h + q̈ h²/2.
-    let arm = Arm::new(changed_params()).unwrap();
+    let arm = hydroarm::paper::arm(&changed_params()).unwrap();
     let mut rng = Rng::new(21);
     for _ in 0..200 {
         let q = random_q(&arm, &mut rng, 0.05);
@@ -335,7 +335,7 @@ fn massless_cylinders_are_two_force_members() {
     // With m3 = m4 = m6 = m7 = 0 each cylinder carries only its axial force:
     // the pin force on the boom at C is F4 along the cylinder, away from A;
     // on the arm at G it is F7 along cylinder 2, away from H.
-    let arm = Arm::new(Params::paper_massless_cylinders()).unwrap();
+    let arm = hydroarm::paper::arm(&Params::paper_massless_cylinders()).unwrap();
     let mut rng = Rng::new(8);
     for _ in 0..500 {
         let q = random_q(&arm, &mut rng, 0.05);
@@ -363,7 +363,7 @@ fn pin_forces_balance_the_boom_statically() {
     // the cylinders, but the arm (body 5) alone must be in equilibrium about
     // F under gravity and the pin force at G.
     let arm = Arm::default();
-    let p = arm.params().unwrap();
+    let p = hydroarm::paper::Params::of(&arm).unwrap();
     let q = Vector3::new(0.4, 0.15, 0.2);
     let pins = arm.pin_forces(&q, &Vector3::zeros(), &Vector3::zeros()).unwrap();
     assert_eq!(arm.pin_names().collect::<Vec<_>>(), ["C", "A", "G", "H"]);
@@ -417,7 +417,7 @@ fn papers_inverse_dynamics_case_both_mass_cases() {
     // Figs. 10–12: τq along the forward-kinematics path; the cylinders'
     // masses must raise both cylinder forces, and τ1 ≡ … from slewing only.
     let full = Arm::default();
-    let light = Arm::new(Params::paper_massless_cylinders()).unwrap();
+    let light = hydroarm::paper::arm(&Params::paper_massless_cylinders()).unwrap();
     let mut peak = [[0.0f64; 3]; 2];
     for k in 0..=1000 {
         let t = k as f64 * 0.01;

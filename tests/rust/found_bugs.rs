@@ -66,23 +66,23 @@ fn rates_overflow_to_nonfinite_ok() {
 fn arm_new_accepts_overflowing_inertia() {
     let qd = Vector3::new(0.1, 0.1, 0.1);
     let mut bad = Vec::new();
-    match Arm::new(Params { l5: 1e200, ..Params::default() }) {
+    match hydroarm::paper::arm(&Params { l5: 1e200, ..Params::default() }) {
         Err(_) => {}
         Ok(arm) => {
-            let p = arm.params().unwrap();
+            let p = hydroarm::paper::Params::of(&arm).unwrap();
             let j5 = p.m5 * p.l5 * p.l5 / 12.0;
             if !j5.is_finite() {
-                bad.push(Some(format!("Arm::new(l5 = 1e200) accepted with m5·l5²/12 = {j5}")));
+                bad.push(Some(format!("hydroarm::paper::arm(&l5 = 1e200) accepted with m5·l5²/12 = {j5}")));
             }
             bad.push(err_or_finite("l5 = 1e200: mass_matrix", &arm.mass_matrix(&Q)));
             bad.push(err_or_finite("l5 = 1e200: coriolis", &arm.coriolis(&Q, &qd)));
             bad.push(err_or_finite("l5 = 1e200: projected", &arm.projected(&Q, &qd)));
         }
     }
-    if let Ok(arm) = Arm::new(Params { l5: f64::MAX, ..Params::default() }) {
+    if let Ok(arm) = hydroarm::paper::arm(&Params { l5: f64::MAX, ..Params::default() }) {
         bad.push(err_or_finite("l5 = MAX: ee_jacobian", &arm.ee_jacobian(&Q)));
     }
-    if let Ok(arm) = Arm::new(Params { m2: f64::MAX, ..Params::default() }) {
+    if let Ok(arm) = hydroarm::paper::arm(&Params { m2: f64::MAX, ..Params::default() }) {
         bad.push(err_or_finite("m2 = MAX: mass_matrix", &arm.mass_matrix(&Q)));
     }
     // The same through a description: the largest accepted mass and length.
@@ -106,13 +106,13 @@ fn arm_new_accepts_overflowing_inertia() {
 /// an error, not an infinity.
 #[test]
 fn energy_total_overflows() {
-    let err = Arm::new(Params { m3: 1e308, g: 0.5, ..Params::default() }).unwrap_err();
+    let err = hydroarm::paper::arm(&Params { m3: 1e308, g: 0.5, ..Params::default() }).unwrap_err();
     assert!(matches!(&err, Error::InvalidDescription { field, .. } if field == "m3"), "{err}");
     let p = Params { m3: 9e99, ..Params::default() };
     let total_mass = p.m1 + p.m2 + p.m3 + p.m4 + p.m5 + p.m6 + p.m7;
-    let err = Arm::new(Params { g: 0.9 * f64::MAX / total_mass, ..p.clone() }).unwrap_err();
+    let err = hydroarm::paper::arm(&Params { g: 0.9 * f64::MAX / total_mass, ..p.clone() }).unwrap_err();
     assert!(matches!(&err, Error::InvalidParameter { name: "g", .. }), "{err}");
-    let arm = Arm::new(Params { g: 1e6, ..p }).unwrap();
+    let arm = hydroarm::paper::arm(&Params { g: 1e6, ..p }).unwrap();
     let e0 = arm.energy(&Q, &Vector3::zeros()).unwrap();
     assert!(e0.potential > 1e105 && e0.potential.is_finite(), "{e0:?}");
     let t1 = arm.energy(&Q, &Vector3::new(0.0, 1.0, 0.0)).unwrap().kinetic - e0.kinetic;
@@ -163,7 +163,7 @@ fn json_round_trip_is_exact() {
 /// holds for an arm description (the margin of every arm).
 #[test]
 fn simulate_with_a_tiny_dead_point_margin() {
-    let err = Arm::new(Params { dead_point_margin: 5e-324, ..Params::default() }).unwrap_err();
+    let err = hydroarm::paper::arm(&Params { dead_point_margin: 5e-324, ..Params::default() }).unwrap_err();
     assert!(err.to_string().contains("dead_point_margin") && err.to_string().contains("1e-9"), "{err}");
     for name in hydroarm::presets::NAMES {
         let mut d = hydroarm::presets::description(name).unwrap();
@@ -175,7 +175,7 @@ fn simulate_with_a_tiny_dead_point_margin() {
         let arm = Arm::from_description(d).unwrap();
         assert_eq!(arm.dead_point_margin(), 1e-9);
     }
-    let arm = Arm::new(Params { dead_point_margin: 1e-9, ..Params::default() }).unwrap();
+    let arm = hydroarm::paper::arm(&Params { dead_point_margin: 1e-9, ..Params::default() }).unwrap();
     let r = arm.simulate(
         hydroarm::simulate::paper_forces,
         (0.0, 0.1),
@@ -198,7 +198,7 @@ fn simulate_with_a_tiny_dead_point_margin() {
 #[test]
 fn closure_direction_is_a_unit_vector_for_a_tiny_side() {
     for l21 in [1e-17, 1e-300] {
-        let err = Arm::new(Params { l21, l2: 0.2 + l21, l23: 0.2, ..Params::default() }).unwrap_err();
+        let err = hydroarm::paper::arm(&Params { l21, l2: 0.2 + l21, l23: 0.2, ..Params::default() }).unwrap_err();
         assert!(err.to_string().contains("l21"), "{err}");
         // The same arm as a description: H a hair before F on the boom
         // (0.6 − l21 rounds to 0.6 here: H is at the pivot F).
@@ -232,7 +232,7 @@ fn closure_direction_is_a_unit_vector_for_a_tiny_side() {
         dead_point_margin: 1e-9,
         ..Params::default()
     };
-    let arm = Arm::new(tiny).unwrap();
+    let arm = hydroarm::paper::arm(&tiny).unwrap();
     let q = Vector3::new(0.0, 0.2, 0.4);
     let pts = arm.points(&q).unwrap();
     let fe = (point(&arm, &pts, "E") - point(&arm, &pts, "F")).norm();

@@ -53,7 +53,7 @@ fn assert_names_target(msg: &str, e: &Vector3, why: Unreachable) {
 /// closure's, strokes, slew and assembly modes are as configured. Returns the
 /// worst FK error (m).
 fn check_solutions(arm: &Arm, e: &Vector3, sols: &[IkSolution]) -> f64 {
-    let p = arm.params().unwrap();
+    let p = hydroarm::paper::Params::of(&arm).unwrap();
     let mut worst: f64 = 0.0;
     for s in sols {
         let ee = arm.ee_position(&s.q).unwrap();
@@ -168,7 +168,7 @@ fn ik_of_fk_round_trip_reference_modes() {
 fn ik_of_fk_round_trip_flipped_modes() {
     use AssemblyMode::*;
     for (m1, m2) in [(Flipped, Reference), (Reference, Flipped), (Flipped, Flipped)] {
-        let arm = Arm::new(Params { loop1_mode: m1, loop2_mode: m2, ..Params::default() }).unwrap();
+        let arm = hydroarm::paper::arm(&Params { loop1_mode: m1, loop2_mode: m2, ..Params::default() }).unwrap();
         let mut rng = Rng::new(0x5eed_0001);
         let (mut worst_fk, mut worst_q): (f64, f64) = (0.0, 0.0);
         for _ in 0..1000 {
@@ -190,7 +190,7 @@ fn ik_of_fk_round_trip_flipped_modes() {
 fn ik_path_follows_theta1_past_pi_when_the_limits_allow() {
     // Slew limits wider than a turn: the path θ1 = 0 → 6 rad must come back
     // unwrapped (no 2π jump), while plain ik picks the representative nearest 0.
-    let arm = Arm::new(Params { theta1_min: -7.0, theta1_max: 7.0, ..Params::default() }).unwrap();
+    let arm = hydroarm::paper::arm(&Params { theta1_min: -7.0, theta1_max: 7.0, ..Params::default() }).unwrap();
     let qs: Vec<Vector3> = (0..=600).map(|k| Vector3::new(0.01 * k as f64, 0.15 + 1e-4 * k as f64, 0.3 - 2e-4 * k as f64)).collect();
     let targets: Vec<Vector3> = qs.iter().map(|q| arm.ee_position(q).unwrap()).collect();
     let mut out = vec![Coords::zeros(3); qs.len()];
@@ -226,7 +226,7 @@ fn limits_are_closed_intervals() {
     // may put the recomputed value a hair outside); a state 1e-6 beyond a
     // limit is not.
     let arm = Arm::default();
-    let p = arm.params().unwrap().clone();
+    let p = hydroarm::paper::Params::of(&arm).unwrap().clone();
     for q in [
         Vector3::new(p.theta1_max, p.d4_min, p.d7_max),
         Vector3::new(p.theta1_min, p.d4_min, p.d7_min),
@@ -329,7 +329,7 @@ fn error_slew_range() {
     assert_eq!(why, Unreachable::SlewRange, "{msg}");
     assert_names_target(&msg, &e, why);
     // The same target is reachable once the limits allow θ1 = 3.
-    let wide = Arm::new(Params { theta1_max: 3.1, ..Params::default() }).unwrap();
+    let wide = hydroarm::paper::arm(&Params { theta1_max: 3.1, ..Params::default() }).unwrap();
     assert!(wide.ik(&e).unwrap().iter().any(|s| s.q.max_abs_diff(&q) < Q_TOL));
 }
 
@@ -340,7 +340,7 @@ fn error_assembly_mode() {
         Params { loop1_mode: AssemblyMode::Flipped, ..Params::default() },
         Params { loop2_mode: AssemblyMode::Flipped, ..Params::default() },
     ] {
-        let flipped = Arm::new(p).unwrap();
+        let flipped = hydroarm::paper::arm(&p).unwrap();
         let q = Vector3::new(0.5, 0.15, 0.25);
         let e = flipped.ee_position(&q).unwrap();
         let (why, msg) = unreachable_reason(arm.ik(&e));

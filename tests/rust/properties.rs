@@ -16,7 +16,7 @@
 //! Failures print the shrunk input; a bug found this way is pinned as a named
 //! test in `tests/rust/found_bugs.rs`.
 use crate::common::{dm, dv, min_sin_mu, paper_points, sm, usable_range, v3, v4};
-use hydroarm::model::wrap_angle;
+use hydroarm::check_route::wrap_angle;
 use hydroarm::nalgebra::{self, Dim, Matrix, Matrix3, RawStorage, SVector};
 use hydroarm::{AssemblyMode, Arm, Closure, Coords, Error, FixedMat, FixedVec, LoopRef, Name, Params, Triangle, Vector3};
 use proptest::prelude::*;
@@ -144,8 +144,8 @@ fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, TestCaseError> {
 /// `closure_in_modes`, a mode being part of the description (each
 /// triangle's side), so the other modes are the arm rebuilt with them.
 pub(crate) fn in_modes(arm: &Arm, m1: AssemblyMode, m2: AssemblyMode) -> Arm {
-    let p = arm.params().expect("an arm of the paper's parameters").clone();
-    Arm::new(Params { loop1_mode: m1, loop2_mode: m2, ..p }).expect("the mirror image of a valid arm is valid")
+    let p = hydroarm::paper::Params::of(&arm).expect("an arm of the paper's parameters").clone();
+    hydroarm::paper::arm(&Params { loop1_mode: m1, loop2_mode: m2, ..p }).expect("the mirror image of a valid arm is valid")
 }
 
 /// The paper's rods (mass, length): boom, barrels, rods and arm.
@@ -267,8 +267,8 @@ pub(crate) fn exercise_everything(
     }
     // The rods' inertias m·l²/12 of an accepted arm are finite (the old
     // `Arm::rod_inertia`; the general core derives them from each body).
-    if let Some(p) = arm.params() {
-        for (i, m, l) in rods(p) {
+    if let Some(p) = hydroarm::paper::Params::of(&arm) {
+        for (i, m, l) in rods(&p) {
             let j = m * l * l / 12.0;
             if !j.is_finite() && checked("rod_inertia") {
                 bad.push(format!("rod inertia m{i}·l{i}²/12 = {j} for an arm that Arm::new accepted"));
@@ -390,7 +390,7 @@ pub(crate) fn arm_and_state() -> impl Strategy<Value = (Arm, Vector3)> {
     (valid_params(), 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0).prop_filter_map(
         "state near a dead point",
         |(p, a, b, c)| {
-            let arm = Arm::new(p).expect("valid_params() gives valid parameters");
+            let arm = hydroarm::paper::arm(&p).expect("valid_params() gives valid parameters");
             let q = state_at(&arm, a, b, c);
             let cl = arm.closure(&q).ok()?;
             (min_sin_mu(&cl) >= SAFE_SIN_MU).then_some((arm, q))
@@ -487,7 +487,7 @@ pub(crate) fn place(arm: &Arm, k: usize, at: StrokeAt) -> f64 {
 
 /// Any arm the model accepts: the paper's, or a random valid one.
 pub(crate) fn any_valid_arm() -> impl Strategy<Value = Arm> {
-    prop_oneof![1 => Just(Params::default()), 3 => valid_params()].prop_map(|p| Arm::new(p).unwrap())
+    prop_oneof![1 => Just(Params::default()), 3 => valid_params()].prop_map(|p| hydroarm::paper::arm(&p).unwrap())
 }
 
 // ---------------------------------------------------------------- valid side
@@ -500,7 +500,7 @@ proptest! {
     #[test]
     fn random_parameter_sets_are_valid(p in valid_params()) {
         prop_assert!(p.validate().is_ok(), "{:?}", p.validate());
-        let arm = Arm::new(p).unwrap();
+        let arm = hydroarm::paper::arm(&p).unwrap();
         for k in 0..2 {
             let (lo, hi) = usable(&arm, k);
             let (dlo, dhi) = arm.assembly_domain(k).unwrap();
@@ -543,7 +543,7 @@ proptest! {
     /// and the Closure's ż matching ∂z/∂q q̇.
     #[test]
     fn kinematics_round_trips((arm, q) in arm_and_state(), qd in rates(), qdd in accelerations()) {
-        let p = arm.params().unwrap().clone();
+        let p = hydroarm::paper::Params::of(&arm).unwrap().clone();
         let pts = paper_points(&arm, &q);
         let d = |a: Vector3, b: Vector3| (a - b).norm();
         for (name, got, want) in [
@@ -598,7 +598,7 @@ proptest! {
     /// limits and the configured modes, and `ik_near` from q gives q.
     #[test]
     fn inverse_kinematics_of_forward_kinematics((arm, q) in arm_and_state()) {
-        let p = arm.params().unwrap().clone();
+        let p = hydroarm::paper::Params::of(&arm).unwrap().clone();
         let e = arm.ee_position(&q).unwrap();
         // Off the slew axis, where θ1 is determined and well conditioned.
         prop_assume!(e[0].hypot(e[1]) >= 0.05);
@@ -628,7 +628,7 @@ proptest! {
     #[test]
     fn ik_path_of_a_fk_path_gives_it_back((arm, q) in arm_and_state(), (_, q2) in arm_and_state()) {
         // q2's fractions reused on this arm: a second state of it.
-        let p = arm.params().unwrap().clone();
+        let p = hydroarm::paper::Params::of(&arm).unwrap().clone();
         let (lo4, hi4) = usable(&arm, 0);
         let (lo7, hi7) = usable(&arm, 1);
         let frac = |x: f64| x.fract().abs();
@@ -867,7 +867,7 @@ proptest! {
         prop_assert!(arm.points(&q).unwrap().finite());
         prop_assert!(arm.pose(&q).unwrap().finite());
         let margin = arm.dead_point_margin();
-        prop_assert_eq!(margin, arm.params().unwrap().dead_point_margin);
+        prop_assert_eq!(margin, hydroarm::paper::Params::of(&arm).unwrap().dead_point_margin);
         let sm = [cl.sin_mu[0].abs(), cl.sin_mu[1].abs()];
         match cl.dead_point {
             Some((flagged, triangle)) => {
@@ -1012,7 +1012,7 @@ proptest! {
 pub(crate) fn bad_parameter_case(mut p: Params, field: usize, value: f64, qd: &Vector3, f: [f64; 3], strict: bool) -> Result<(), TestCaseError> {
     let name = set_field(&mut p, field, value);
     let r = no_panic("Params::validate", || p.validate())?;
-    let arm = no_panic("Arm::new", || Arm::new(p.clone()))?;
+    let arm = no_panic("Arm::new", || hydroarm::paper::arm(&p.clone()))?;
     // Arm::new validates the parameters first (the same error), then the
     // arm description they make, whose rules are stricter (docs/model.md
     // §6.2: "the description they produce must then pass §2.5 too"):
@@ -1049,7 +1049,7 @@ pub(crate) fn bad_parameter_case(mut p: Params, field: usize, value: f64, qd: &V
     }
     if let Ok(arm) = arm {
         // The rules hold for what was accepted.
-        let p = arm.params().unwrap();
+        let p = hydroarm::paper::Params::of(&arm).unwrap();
         let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) && (a - b).is_finite();
         prop_assert!(rel(p.l10 + p.l11, p.l1), "accepted l10 + l11 = {} vs l1 = {}", p.l10 + p.l11, p.l1);
         prop_assert!(rel(p.l23 + p.l21, p.l2), "accepted l23 + l21 = {} vs l2 = {}", p.l23 + p.l21, p.l2);

@@ -108,7 +108,7 @@ proptest! {
             let gap = (e.total - e0 - work).abs();
             prop_assert!(gap <= 1e-6 * scale, "point {k} at t = {}: E − E0 = {}, work = {work}", sim.t[k], e.total - e0);
         }
-        let p = arm.params().unwrap();
+        let p = hydroarm::paper::Params::of(&arm).unwrap();
         // Limits 0..6 are theta1_min, theta1_max, d4_min, d4_max, d7_min,
         // d7_max (coordinate limit / 2, lower then upper); 6 and 7 the dead
         // points of loops 1 and 2.

@@ -94,7 +94,7 @@ fn flat_parameters_name_a_parameter() {
             "l5",
         ),
     ] {
-        match Arm::new(p) {
+        match hydroarm::paper::arm(&p) {
             Err(Error::InvalidDescription { field, requirement, .. }) => {
                 assert_eq!(field, want, "{requirement}");
                 assert!(requirement.contains("(field links"), "{requirement}");
@@ -162,7 +162,7 @@ fn huge_g_names_g() {
         let mut d = excavator();
         d.g = g;
         assert_eq!(field_of(Arm::from_description(d)), "g");
-        assert!(matches!(Arm::new(Params { g, ..Params::default() }), Err(Error::InvalidParameter { name: "g", .. })));
+        assert!(matches!(hydroarm::paper::arm(&Params { g, ..Params::default() }), Err(Error::InvalidParameter { name: "g", .. })));
     }
     let mut d = excavator();
     d.g = 1e6;

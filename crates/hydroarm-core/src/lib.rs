@@ -41,29 +41,26 @@
 //! ```
 #![deny(missing_docs)]
 
-mod arm;
-pub mod closure;
-pub mod coords;
-pub mod description;
-pub mod dynamics;
+// Layers, each using only those below it (docs/architecture.md):
+// fixed, planar, error → description → model → pass → algorithms,
+// hydraulics → integrate → simulate → presets → paper.
+pub mod fixed;
+mod planar;
 mod error;
-pub mod ik;
+pub mod description;
+mod model;
+mod pass;
+mod algorithms;
 pub mod hydraulics;
 pub mod integrate;
-pub mod kinematics;
-mod mechanism;
-pub mod model;
-pub mod paper;
-pub mod params;
-mod planar;
-pub mod presets;
-mod rnea;
 pub mod simulate;
-mod sweep;
+pub mod presets;
+pub mod paper;
 
-pub use arm::Arm;
+pub use algorithms::{check_route, closure, dynamics, ik, kinematics, state};
+
 pub use closure::Closure;
-pub use coords::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
+pub use fixed::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
 pub use description::{Description, Payload, Side, Warning};
 pub use dynamics::{Energy, PinForces};
 pub use error::{Error, LoopRef, Name, Result, Triangle, Unreachable};
@@ -72,8 +69,10 @@ pub use hydraulics::inverse::HydraulicForces;
 pub use hydraulics::rhs::{Command, HState};
 pub use hydraulics::simulate::{ValveSimOptions, ValveSimulation};
 pub use kinematics::Points;
-pub use model::{NewtonSolve, Projected};
-pub use params::{AssemblyMode, Params};
+pub use check_route::{NewtonSolve, Projected};
+pub use model::arm::Arm;
+pub use state::State;
+pub use paper::{AssemblyMode, Params};
 
 pub use nalgebra;
 

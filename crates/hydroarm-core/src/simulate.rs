@@ -27,9 +27,9 @@
 //! compression); the crossings of the stroke limits are then the starts
 //! and ends of contact.
 
-use crate::arm::Arm;
-use crate::coords::{AsCoords, Coords, MAX_COORDS};
-use crate::dynamics::Energy;
+use crate::model::arm::Arm;
+use crate::fixed::{AsCoords, Coords, MAX_COORDS};
+use crate::algorithms::dynamics::Energy;
 use crate::error::{check_input, Error, Result};
 use crate::integrate::{Atol, Direction, Event, Ivp, Options, Status};
 use nalgebra::SVector;

@@ -30,7 +30,7 @@ fn every_preset_compiles() {
         assert_eq!(arm.description(), &desc);
         assert_eq!(Arm::from_toml_str(text).unwrap(), from_file);
         if name == "my-hoan-2019" {
-            assert_eq!(arm.params(), Some(&Params::default()));
+            assert_eq!(hydroarm::paper::Params::of(&arm), Some(Params::default()));
             assert_eq!(arm.warnings().len(), 1, "{:?}", arm.warnings());
             assert_eq!(arm.warnings()[0].field, "links[0].cylinder.stroke");
         } else {
@@ -74,7 +74,7 @@ fn round_trips_are_exact() {
             arm.save(&path).unwrap();
             let loaded = Arm::load(&path).unwrap_or_else(|e| panic!("{name} ({ext}): {e}"));
             assert_eq!(loaded, plain, "{name}: save/load as {ext}");
-            if arm.params().is_none() {
+            if hydroarm::paper::Params::of(&arm).is_none() {
                 assert_eq!(&loaded, arm, "{name}: save/load as {ext}");
             }
             std::fs::remove_file(&path).unwrap();

@@ -199,5 +199,5 @@ pub fn richardson(f: &mut dyn FnMut(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
 
 /// Wraps an angle difference into (−π, π].
 pub fn wrap(a: f64) -> f64 {
-    hydroarm::model::wrap_angle(a)
+    hydroarm::check_route::wrap_angle(a)
 }

@@ -14,12 +14,10 @@
 //! rules of docs/model.md §2, names the field that breaks one and compiles a
 //! valid description.
 
-pub(crate) mod validate;
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-pub use validate::Warning;
 
 /// A point of a link, in the link's frame (x, y), m.
 pub type Point2 = [f64; 2];
@@ -518,4 +516,21 @@ pub struct Valve {
     /// (default: `nominal_flow`, a symmetric valve).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub return_flow: Option<f64>,
+}
+
+/// A rule a description may break without being unusable: reported by
+/// [`crate::Arm::warnings`] (e.g. a stroke range that reaches past where
+/// its loop can close, in a description that allows it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    /// The field, as a path (e.g. `links[0].cylinder.stroke`).
+    pub field: String,
+    /// What is wrong, and what it means at run time.
+    pub message: String,
+}
+
+impl core::fmt::Display for Warning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
 }

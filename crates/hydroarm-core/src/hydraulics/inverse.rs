@@ -19,8 +19,8 @@
 //! when retracting): its flow is their sum, its pressure the highest of
 //! their pressures (one pump, no valve drops).
 
-use crate::arm::Arm;
-use crate::coords::{AsCoords, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::fixed::{AsCoords, MAX_LINKS};
 use crate::error::{check_result, Error, Result};
 
 /// The hydraulic side of a motion: per cylinder (link order) and for the

@@ -1,7 +1,7 @@
 //! The constitutive laws of the hydraulic layer (docs/model.md §10), each a
 //! smooth function so that the valve-driven right-hand side stays smooth.
 
-use super::Cyl;
+use crate::model::hydraulics::Cyl;
 
 impl Cyl {
     /// Chamber volumes (V_A, V_B) at stroke d, m³: the dead and hose volumes

@@ -23,9 +23,9 @@
 //! the arm's energy, friction, end stops and slew work.
 
 use super::laws::{bulk_modulus, relief};
-use super::Hydraulics;
-use crate::arm::Arm;
-use crate::coords::{Coords, FixedVec, MAX_COORDS, MAX_LINKS};
+use crate::model::hydraulics::Hydraulics;
+use crate::model::arm::Arm;
+use crate::fixed::{Coords, FixedVec, MAX_COORDS, MAX_LINKS};
 use crate::error::{Error, Result};
 use nalgebra::SVector;
 

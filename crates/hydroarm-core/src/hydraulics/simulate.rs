@@ -9,9 +9,9 @@
 //! pressure (`{cylinder}_a_relief`, `{cylinder}_b_relief`).
 
 use super::rhs::{Aux, Command, HState, Layout, HCAP, N_ENERGY};
-use crate::arm::Arm;
-use crate::coords::{Coords, MAX_LINKS};
-use crate::dynamics::Energy;
+use crate::model::arm::Arm;
+use crate::fixed::{Coords, MAX_LINKS};
+use crate::algorithms::dynamics::Energy;
 use crate::error::{Error, Result};
 use crate::integrate::{Atol, Direction, Event, Ivp, Options, Status};
 use crate::simulate::{Crossing, SimStatus};

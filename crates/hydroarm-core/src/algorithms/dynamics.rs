@@ -16,13 +16,13 @@
 //! Everything here is fixed-size and allocation-free, and refuses (with an
 //! error, not a NaN) a state inside a loop's dead-point margin.
 
-use crate::arm::Arm;
-use crate::closure::with_links;
-use crate::coords::{AsCoords, CoordMatrix, Coords, Dependent, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::algorithms::closure::with_links;
+use crate::fixed::{AsCoords, CoordMatrix, Coords, Dependent, MAX_LINKS};
 use crate::error::{check_input, check_result, Error, Result};
-use crate::mechanism::{Drive, MassProps, Mechanism};
+use crate::model::{Drive, MassProps, Mechanism};
 use crate::planar::{cross, perp, V2};
-use crate::sweep::{sweep, Frame, Part, Swept, Visit};
+use crate::pass::kane::{sweep, Frame, Part, Swept, Visit};
 use crate::Vector3;
 
 /// Kinetic, potential and total energy of a state (J), docs/model.md §4.
@@ -91,8 +91,8 @@ pub(crate) struct Kane<const K: usize, const MASS: bool> {
 
 impl<const K: usize, const MASS: bool> Kane<K, MASS> {
     #[inline(always)]
-    pub fn new(m: &Mechanism, w1: f64, al1: f64) -> Self {
-        Kane { g: m.g, w1, al1, tau1: m.base_slew_moment * al1, tau: [0.0; K], m11: m.base_slew_moment, mbar: [[0.0; K]; K] }
+    pub fn new(m: &Mechanism, w1: f64, al1: f64, g: f64) -> Self {
+        Kane { g, w1, al1, tau1: m.base_slew_moment * al1, tau: [0.0; K], m11: m.base_slew_moment, mbar: [[0.0; K]; K] }
     }
 
     /// One body's Lagrange operator (module docs), with its centre's state.
@@ -134,7 +134,7 @@ impl<const K: usize, const MASS: bool> Visit<K> for Kane<K, MASS> {
 /// Solves A x = b for a symmetric positive definite A (upper triangle
 /// given) by Cholesky; `None` where a pivot is not positive (NaN included).
 #[inline(always)]
-fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]> {
+pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]> {
     // L Lᵀ = A, lower triangle in l.
     let mut l = [[0.0; K]; K];
     for j in 0..K {
@@ -182,26 +182,27 @@ impl Arm {
         if self.m.slew { (qd[0], qdd[0]) } else { (0.0, 0.0) }
     }
 
-    /// One Kane pass at (q, q̇, q̈).
+    /// One Kane pass at (q, q̇, q̈) under gravity g (m/s²).
     #[inline(always)]
-    fn kane<const K: usize, const MASS: bool>(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Kane<K, MASS>> {
+    fn kane<const K: usize, const MASS: bool>(&self, q: &[f64], qd: &[f64], qdd: &[f64], g: f64) -> Result<Kane<K, MASS>> {
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
         let ddd = self.strokes("qdd", qdd)?;
         let (w1, al1) = self.slew_rates(qd, qdd);
-        let mut acc = Kane::<K, MASS>::new(&self.m, w1, al1);
+        let mut acc = Kane::<K, MASS>::new(&self.m, w1, al1, g);
         sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut acc)?;
         Ok(acc)
     }
 
-    /// One Newton–Euler pass at (q, q̇, q̈), for local arms.
+    /// One Newton–Euler pass at (q, q̇, q̈) under gravity g (m/s²), for
+    /// local arms.
     #[inline(always)]
-    fn newton_euler<const K: usize, const MASS: bool>(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<crate::rnea::Rnea<K>> {
+    fn newton_euler<const K: usize, const MASS: bool>(&self, q: &[f64], qd: &[f64], qdd: &[f64], g: f64) -> Result<crate::algorithms::rnea::Rnea<K>> {
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
         let ddd = self.strokes("qdd", qdd)?;
         let (w1, al1) = self.slew_rates(qd, qdd);
-        crate::rnea::rnea::<K, MASS>(&self.m, d, dd, ddd, w1, al1)
+        crate::algorithms::rnea::rnea::<K, MASS>(&self.m, d, dd, ddd, w1, al1, g)
     }
 
     /// (τ1, F) in q's order.
@@ -219,14 +220,14 @@ impl Arm {
 
     /// (τ1 bias, F bias, M̄ slew entry, M̄ strokes block) at (q, q̇), q̈ = 0.
     #[inline(always)]
-    fn bias_and_mass<const K: usize>(&self, q: &[f64], qd: &[f64]) -> Result<(f64, [f64; K], f64, [[f64; K]; K])> {
+    pub(crate) fn bias_and_mass<const K: usize>(&self, q: &[f64], qd: &[f64]) -> Result<(f64, [f64; K], f64, [[f64; K]; K])> {
         let zero = [0.0; MAX_LINKS + 1];
         let z = &zero[..q.len().min(MAX_LINKS + 1)];
         if self.m.local {
-            let r = self.newton_euler::<K, true>(q, qd, z)?;
+            let r = self.newton_euler::<K, true>(q, qd, z, self.m.g)?;
             Ok((r.tau1, r.tau, r.m11, r.mbar))
         } else {
-            let a = self.kane::<K, true>(q, qd, z)?;
+            let a = self.kane::<K, true>(q, qd, z, self.m.g)?;
             Ok((a.tau1, a.tau, a.m11, a.mbar))
         }
     }
@@ -246,19 +247,25 @@ impl Arm {
     /// assert!((tau[1] - 1194.2755).abs() < 1e-3); // holding force of cylinder 1
     /// ```
     pub fn inverse_dynamics(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized), qdd: &(impl AsCoords + ?Sized)) -> Result<Coords> {
-        let (q, qd, qdd) = (q.coords(), qd.coords(), qdd.coords());
+        self.inverse_dynamics_under(q.coords(), qd.coords(), qdd.coords(), self.m.g, "inverse dynamics")
+    }
+
+    /// Inverse dynamics under gravity g (m/s²): the arm's own for
+    /// [`Arm::inverse_dynamics`], 0 for the velocity terms alone.
+    #[inline(always)]
+    fn inverse_dynamics_under(&self, q: &[f64], qd: &[f64], qdd: &[f64], g: f64, what: &'static str) -> Result<Coords> {
         let tau = if self.m.local {
             with_links!(self.m.k, K => {
-                let r = self.newton_euler::<K, false>(q, qd, qdd)?;
+                let r = self.newton_euler::<K, false>(q, qd, qdd, g)?;
                 self.coords_of(r.tau1, &r.tau)
             })
         } else {
             with_links!(self.m.k, K => {
-                let acc = self.kane::<K, false>(q, qd, qdd)?;
+                let acc = self.kane::<K, false>(q, qd, qdd, g)?;
                 self.coords_of(acc.tau1, &acc.tau)
             })
         };
-        check_result("inverse dynamics", &tau)?;
+        check_result(what, &tau)?;
         Ok(tau)
     }
 
@@ -325,16 +332,11 @@ impl Arm {
     }
 
     /// The velocity terms C̄ q̇ of paper eq. (22) (N·m, N): inverse dynamics
-    /// at q̈ = 0 minus gravity.
+    /// at q̈ = 0 with gravity off — one pass.
     pub fn coriolis(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<Coords> {
-        let zero = Coords::zeros(self.m.n());
-        let with = self.inverse_dynamics(q, qd, &zero)?;
-        let without = self.inverse_dynamics(q, &zero, &zero)?;
-        let mut c = with;
-        for (x, y) in c.iter_mut().zip(without.iter()) {
-            *x -= y;
-        }
-        Ok(c)
+        let zero = [0.0; MAX_LINKS + 1];
+        let q = q.coords();
+        self.inverse_dynamics_under(q, qd.coords(), &zero[..q.len().min(MAX_LINKS + 1)], 0.0, "velocity terms")
     }
 
     /// The gravity terms Ḡ = Rᵀ g(s) of paper eq. (22) (N·m, N): the
@@ -346,19 +348,24 @@ impl Arm {
 
     /// Kinetic, potential and total energy at (q, q̇) (J), docs/model.md §4.
     pub fn energy(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<Energy> {
-        let (q, qd) = (q.coords(), qd.coords());
+        Ok(self.energy_pass::<false>(q.coords(), qd.coords())?.0)
+    }
+
+    /// One velocity pass at (q, q̇) (no partials): the energies, and the
+    /// frames and (with `STATES`) the loop states it closed.
+    pub(crate) fn energy_pass<const STATES: bool>(&self, q: &[f64], qd: &[f64]) -> Result<(Energy, Swept<0, MAX_LINKS>)> {
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
         let w1 = if self.m.slew { qd[0] } else { 0.0 };
-        struct En {
+        struct En<const S: bool> {
             w1: f64,
             g: f64,
             t: f64,
             v: f64,
         }
-        impl<const K: usize> Visit<K> for En {
+        impl<const K: usize, const S: bool> Visit<K> for En<S> {
             const BODIES: bool = true;
-            const STATES: bool = false;
+            const STATES: bool = S;
             #[inline(always)]
             fn body(&mut self, _k: usize, _p: Part, f: &Frame<K>, mp: &MassProps) {
                 let c = f.point(&mp.com);
@@ -369,19 +376,18 @@ impl Arm {
             }
         }
         let b = &self.m.base_body;
-        let mut en = En {
+        let mut en = En::<STATES> {
             w1,
             g: self.m.g,
             t: 0.5 * self.m.base_slew_moment * w1 * w1,
             v: self.m.g * b.m * (self.m.base_origin[1] + b.com[1]),
         };
+        // Velocities need no partials: the pass carries none (K = 0).
         let zero = [0.0; MAX_LINKS];
-        with_links!(self.m.k, K => {
-            sweep::<K, K, true, _>(&self.m, d, dd, &zero[..K], &mut en)?;
-        });
+        let swept = sweep::<0, MAX_LINKS, true, _>(&self.m, d, dd, &zero[..d.len()], &mut en)?;
         let e = Energy { kinetic: en.t, potential: en.v, total: en.t + en.v };
         check_result("energy", &[e.kinetic, e.potential, e.total])?;
-        Ok(e)
+        Ok((e, swept))
     }
 
     /// The loop-closure multipliers λ of M s̈ + C ṡ + g + Φsᵀλ = τ (paper
@@ -414,7 +420,7 @@ impl Arm {
         let (w1, al1) = self.slew_rates(qd, qdd);
         let (c1, s1) = self.slew_cs(q);
         let (lambda, out) = with_links!(self.m.k, K => {
-            let mut acc = LoopSums::<K> { kane: Kane::new(&self.m, w1, al1), parts: [[Sums::ZERO; 4]; K], frames: [[Frame::ZERO; 3]; K] };
+            let mut acc = LoopSums::<K> { kane: Kane::new(&self.m, w1, al1, self.m.g), parts: [[Sums::ZERO; 4]; K], frames: [[Frame::ZERO; 3]; K] };
             let swept = sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut acc)?;
             self.solve_lambda(d, &swept, &acc, pins, c1, s1)
         });

@@ -5,28 +5,12 @@
 //! move (does each loop close over its stroke range?) run on the compiled
 //! mechanism, in [`crate::arm`].
 
-use super::{Body, Description, Inertia, Point2};
-use crate::coords::{MAX_COORDS, MAX_LINKS};
+use crate::description::{Body, Description, Inertia, Point2};
+use crate::fixed::{MAX_COORDS, MAX_LINKS};
 use crate::error::{Error, LoopRef, Name, Result, NAME_CAPACITY};
-use crate::mechanism::{Drive, FrameRef, Joint, MassProps, Mechanism, On, Tri};
+use crate::model::{Drive, FrameRef, Joint, MassProps, Mechanism, On, Tri};
 use crate::planar::V2;
 
-/// A rule a description may break without being unusable: reported by
-/// [`crate::Arm::warnings`] (e.g. a stroke range that reaches past where
-/// its loop can close, in a description that allows it).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Warning {
-    /// The field, as a path (e.g. `links[0].cylinder.stroke`).
-    pub field: String,
-    /// What is wrong, and what it means at run time.
-    pub message: String,
-}
-
-impl core::fmt::Display for Warning {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "{}: {}", self.field, self.message)
-    }
-}
 
 /// Largest magnitude of a length or coordinate, m: squares and the fourth
 /// powers in Heron's product stay finite.
@@ -212,8 +196,8 @@ pub(crate) fn compile(d: &Description) -> Result<(Mechanism, Names)> {
         if names.points.iter().any(|(n, _, _)| n == name) {
             return Err(bad(field, name, "point names must be unique across the arm"));
         }
-        if names.points.len() == crate::kinematics::MAX_POINTS {
-            let why = format!("an arm has at most {} named points (linkage pins included); this is one more", crate::kinematics::MAX_POINTS);
+        if names.points.len() == crate::fixed::MAX_POINTS {
+            let why = format!("an arm has at most {} named points (linkage pins included); this is one more", crate::fixed::MAX_POINTS);
             return Err(bad(field, name, why));
         }
         names.points.push((name.to_string(), frame, at));
@@ -457,7 +441,7 @@ pub(crate) fn compile(d: &Description) -> Result<(Mechanism, Names)> {
         coordinate_names,
         local: false,
     };
-    let mech = Mechanism { local: crate::rnea::is_local(&mech), ..mech };
+    let mech = Mechanism { local: crate::model::is_local(&mech), ..mech };
     Ok((mech, names))
 }
 

@@ -29,7 +29,7 @@
 //! denominator r × e = σ a b sin γ = −a L sin μ vanishes at a dead point.
 
 use crate::error::{Error, LoopRef, Name, Result, Triangle};
-use crate::mechanism::{Drive, Joint, MassProps, Mechanism, Tri};
+use crate::model::{Drive, Joint, MassProps, Mechanism, Tri};
 use crate::planar::{cross, heron2, perp, Rot, V2};
 
 /// A frame of the arm plane: origin, rotation, and (for K > 0) the partial

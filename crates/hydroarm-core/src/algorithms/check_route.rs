@@ -15,15 +15,15 @@
 //! Newton–Raphson closure, and the projection of paper eqs. (16)–(22),
 //! R = [I; −Φz⁻¹Φq], M̄ = RᵀMR, C̄q̇ = Rᵀ(MṘq̇ + Cṡ), Ḡ = Rᵀg.
 //!
-//! The real-time route ([`crate::dynamics`]) never forms these; both exist
+//! The real-time route ([`crate::algorithms::dynamics`]) never forms these; both exist
 //! so that each checks the other. This route uses heap matrices
 //! (`nalgebra::DMatrix`): it is not for control loops.
 
-use crate::arm::Arm;
-use crate::closure::z_layout;
-use crate::coords::AsCoords;
+use crate::model::arm::Arm;
+use crate::algorithms::closure::z_layout;
+use crate::fixed::AsCoords;
 use crate::error::{check_finite, check_input, Error, Result};
-use crate::mechanism::{Drive, MassProps};
+use crate::model::{Drive, MassProps};
 use crate::planar::{perp, Rot, V2};
 use nalgebra::{DMatrix, DVector};
 

@@ -7,12 +7,12 @@
 //! a four-bar adds the rocker's and the coupler's angles relative to link
 //! k−1. For the paper's arm z = (θ2, θ3, θ5, θ6).
 
-use crate::arm::Arm;
-use crate::coords::{AsCoords, Coords, Dependent, FixedMat, FixedVec, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::fixed::{AsCoords, Coords, Dependent, FixedMat, FixedVec, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
 use crate::error::{check_input, check_result, Error, LoopRef, Result, Triangle};
-use crate::mechanism::Mechanism;
+use crate::model::Mechanism;
 use crate::planar::Rot;
-use crate::sweep::{sweep, Frame, NoBodies, Part, Swept, Visit};
+use crate::pass::kane::{sweep, Frame, NoBodies, Part, Swept, Visit};
 
 /// Largest number of triangles: two per loop.
 pub const MAX_TRIANGLES: usize = 2 * MAX_LINKS;
@@ -74,7 +74,7 @@ pub(crate) fn z_layout(m: &Mechanism) -> ([usize; MAX_LINKS], usize) {
     let mut n = 0;
     for (k, j) in m.joints().iter().enumerate() {
         at[k] = n;
-        n += if matches!(j.drive, crate::mechanism::Drive::FourBar { .. }) { 4 } else { 2 };
+        n += if matches!(j.drive, crate::model::Drive::FourBar { .. }) { 4 } else { 2 };
     }
     (at, n)
 }
@@ -128,7 +128,7 @@ impl<const K: usize> Visit<K> for LoopRates<K> {
     const LOOPS: bool = true;
     const STATES: bool = false;
     #[inline(always)]
-    fn body(&mut self, _k: usize, _part: Part, _f: &Frame<K>, _mp: &crate::mechanism::MassProps) {}
+    fn body(&mut self, _k: usize, _part: Part, _f: &Frame<K>, _mp: &crate::model::MassProps) {}
     #[inline(always)]
     fn loop_frames(&mut self, k: usize, cylinder: &Frame<K>, rc: Option<(&Frame<K>, &Frame<K>)>) {
         if k < K {
@@ -159,6 +159,11 @@ impl Arm {
         let q = q.coords();
         let d = self.strokes("q", q)?;
         let swept = sweep::<0, MAX_LINKS, false, _>(&self.m, d, &[], &[], &mut NoBodies)?;
+        Ok(self.closure_of(q, swept))
+    }
+
+    /// The closure at q from a pass's frames and loop states.
+    pub(crate) fn closure_of(&self, q: &[f64], swept: Swept<0, MAX_LINKS>) -> Closure {
         let mut z = Dependent::zeros(0);
         let (mut mu, mut sin_mu) = (PerTriangle::zeros(0), PerTriangle::zeros(0));
         let mut dead_point = None;
@@ -179,7 +184,7 @@ impl Arm {
                 dead_point = Some((j.loop_ref, tri));
             }
         }
-        Ok(Closure { q: Coords::from_slice(q).unwrap_or(Coords::zeros(0)), z, mu, sin_mu, dead_point, swept, nloops: self.m.k })
+        Closure { q: Coords::from_slice(q).unwrap_or(Coords::zeros(0)), z, mu, sin_mu, dead_point, swept, nloops: self.m.k }
     }
 
     /// The names of the triangles, the entries of [`Closure::mu`]: each
@@ -188,7 +193,7 @@ impl Arm {
         let mut v = Vec::new();
         for (k, j) in self.m.joints().iter().enumerate() {
             v.push(self.names.loops[k].clone());
-            if matches!(j.drive, crate::mechanism::Drive::FourBar { .. }) {
+            if matches!(j.drive, crate::model::Drive::FourBar { .. }) {
                 v.push(format!("{}_coupler", self.names.loops[k]));
             }
         }
@@ -203,7 +208,7 @@ impl Arm {
             let l = &self.names.loops[k];
             v.push(format!("{l}.joint"));
             v.push(format!("{l}.cylinder"));
-            if matches!(j.drive, crate::mechanism::Drive::FourBar { .. }) {
+            if matches!(j.drive, crate::model::Drive::FourBar { .. }) {
                 v.push(format!("{l}.rocker"));
                 v.push(format!("{l}.coupler"));
             }
@@ -227,7 +232,7 @@ impl Arm {
             let parent = f(&s.link(&base, k));
             z.push(f(&s.links[k]) - parent);
             z.push(f(&lr.cyl[k]) - parent);
-            if matches!(j.drive, crate::mechanism::Drive::FourBar { .. }) {
+            if matches!(j.drive, crate::model::Drive::FourBar { .. }) {
                 z.push(f(&lr.rocker[k]) - parent);
                 z.push(f(&lr.coupler[k]) - parent);
             }

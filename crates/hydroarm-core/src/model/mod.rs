@@ -3,7 +3,11 @@
 //! joints, triangles and bodies with their derived constants; no names
 //! except the inline ones that errors carry, nothing that allocates.
 
-use crate::coords::{MAX_COORDS, MAX_LINKS};
+pub(crate) mod arm;
+pub(crate) mod compile;
+pub(crate) mod hydraulics;
+
+use crate::fixed::{MAX_COORDS, MAX_LINKS};
 use crate::description::{Body, Inertia};
 use crate::error::{LoopRef, Name};
 use crate::planar::{Rot, V2};
@@ -336,7 +340,7 @@ pub(crate) struct Mechanism {
     pub tool: V2,
     /// Names of q's entries, for errors.
     pub coordinate_names: [Name; MAX_COORDS],
-    /// Every loop is local (see [`crate::rnea`]): dynamics take the
+    /// Every loop is local (see [`crate::algorithms::rnea`]): dynamics take the
     /// Newton–Euler route.
     pub local: bool,
 }
@@ -359,4 +363,13 @@ impl Mechanism {
     pub fn joints(&self) -> &[Joint] {
         &self.joints[..self.k]
     }
+}
+
+/// Whether every loop of `m` is local: each loop's fixed pins (barrel pin,
+/// rocker pivot) sit on the link its joint hangs from (docs/model.md §5).
+pub(crate) fn is_local(m: &Mechanism) -> bool {
+    m.joints().iter().all(|j| match &j.drive {
+        Drive::Direct(t) => t.fixed,
+        Drive::FourBar { rocker, .. } => rocker.fixed,
+    }) && m.k <= MAX_LINKS
 }

@@ -42,10 +42,10 @@
 
 use core::f64::consts::PI;
 
-use crate::arm::Arm;
-use crate::coords::{AsCoords, Coords, Dependent, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::fixed::{AsCoords, Coords, Dependent, MAX_LINKS};
 use crate::error::{check_finite, Error, Result, Unreachable};
-use crate::mechanism::Drive;
+use crate::model::Drive;
 use crate::planar::{cross, Rot, V2};
 use crate::Vector3;
 
@@ -212,7 +212,7 @@ fn q_distance2(a: &[f64], b: &[f64], slews: bool) -> f64 {
         .zip(b)
         .enumerate()
         .map(|(i, (x, y))| {
-            let d = if slews && i == 0 { crate::model::wrap_angle(x - y) } else { x - y };
+            let d = if slews && i == 0 { crate::algorithms::check_route::wrap_angle(x - y) } else { x - y };
             d * d
         })
         .sum()
@@ -547,10 +547,10 @@ impl Arm {
                     };
                     let mut phi = 0.0;
                     let mut ok = true;
-                    let (zat, _) = crate::closure::z_layout(&self.m);
+                    let (zat, _) = crate::algorithms::closure::z_layout(&self.m);
                     for i in 0..k {
                         phi += cl.z[zat[i]];
-                        if crate::model::wrap_angle(phi - chain.phi[i]).abs() > ANGLE_TOL {
+                        if crate::algorithms::check_route::wrap_angle(phi - chain.phi[i]).abs() > ANGLE_TOL {
                             ok = false;
                         }
                     }
@@ -611,7 +611,7 @@ impl Arm {
             let (x, p, jac) = self.plane_tool_jacobian(&d[..k]).ok()?;
             let mut e = [target.x - x.x, target.y - x.y, 0.0];
             if let Some(pt) = pitch {
-                e[2] = crate::model::wrap_angle(pt - p) * scale;
+                e[2] = crate::algorithms::check_route::wrap_angle(pt - p) * scale;
             }
             let err = e[..rows].iter().map(|v| v * v).sum::<f64>().sqrt();
             if err <= 1e-12 * scale {
@@ -624,7 +624,7 @@ impl Arm {
                     q.push(di);
                 }
                 let cl = self.closure(&q).ok()?;
-                let (zat, _) = crate::closure::z_layout(&self.m);
+                let (zat, _) = crate::algorithms::closure::z_layout(&self.m);
                 let mut acc = 0.0;
                 for i in 0..k {
                     acc += cl.z[zat[i]];
@@ -667,7 +667,7 @@ impl Arm {
             let new_err = self.plane_tool_jacobian(&trial[..k]).ok().map(|(x2, p2, _)| {
                 let mut e2 = [target.x - x2.x, target.y - x2.y, 0.0];
                 if let Some(pt) = pitch {
-                    e2[2] = crate::model::wrap_angle(pt - p2) * scale;
+                    e2[2] = crate::algorithms::check_route::wrap_angle(pt - p2) * scale;
                 }
                 e2[..rows].iter().map(|v| v * v).sum::<f64>().sqrt()
             });
@@ -689,7 +689,7 @@ impl Arm {
 
     /// All inverse-kinematics solutions for the tool point `target`
     /// (world, m) — closed form where the chain has one, every branch —
-    /// as described in the [module docs](crate::ik). Arms of three or more
+    /// as described in the [module docs](crate::algorithms::ik). Arms of three or more
     /// links are also positioned by the tool's pitch: use
     /// [`Arm::ik_with_pitch`]; without it their chain has no closed form and
     /// damped least squares from mid-travel finds one solution.

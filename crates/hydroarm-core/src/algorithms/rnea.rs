@@ -19,14 +19,13 @@
 //!   everything that moves when d_j does, per unit ḋ_j.
 //!
 //! The per-body work does not grow with the number of links, which is what
-//! makes this faster than the partial-velocity sweep of [`crate::sweep`]
+//! makes this faster than the partial-velocity sweep of [`crate::pass::kane`]
 //! (the general route, which handles any arm and checks this one).
 
-use crate::coords::MAX_LINKS;
 use crate::error::{Error, Result, Triangle};
-use crate::mechanism::{Drive, MassProps, Mechanism, Tri};
+use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, heron2, heron2_of, perp, Rot, V2};
-use crate::sweep::dead_point;
+use crate::pass::kane::dead_point;
 
 /// What the pass needs of a frame's absolute motion in the arm plane.
 ///
@@ -266,7 +265,7 @@ struct Acc<const K: usize, const MASS: bool> {
 
 impl<const K: usize, const MASS: bool> Acc<K, MASS> {
     /// The translational share of a body's Lagrange operator (module docs
-    /// of [`crate::dynamics`]): mass m, centre x with velocity v and
+    /// of [`crate::algorithms::dynamics`]): mass m, centre x with velocity v and
     /// acceleration a. Adds the slew's share and returns (Q_ρ, Q_h).
     #[inline(always)]
     fn translation(&mut self, m: f64, x: V2, v: V2, a: V2) -> V2 {
@@ -399,7 +398,7 @@ impl<const K: usize, const MASS: bool> Acc<K, MASS> {
 }
 
 /// θ(d) of a triangle whose side O–P is fixed in the parent's frame, with
-/// θ' and θ'' in d (module docs of [`crate::sweep`]); also r = X − O and
+/// θ' and θ'' in d (module docs of [`crate::pass::kane`]); also r = X − O and
 /// e = X − P in the parent's frame, e·r = a² − a b cos γ, and sin μ.
 #[derive(Debug, Clone, Copy)]
 struct Fixed {
@@ -508,12 +507,13 @@ pub(crate) struct Rnea<const K: usize> {
 }
 
 /// The pass at strokes d, rates ḋ, accelerations d̈ and slew rates
-/// (θ̇1, θ̈1) (module docs). `m` must be local and have K links.
+/// (θ̇1, θ̈1) under gravity g (m/s²; the arm's own, or 0 for the velocity
+/// terms alone) (module docs). `m` must be local and have K links.
 #[inline(always)]
-pub(crate) fn rnea<const K: usize, const MASS: bool>(m: &Mechanism, d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64) -> Result<Rnea<K>> {
+pub(crate) fn rnea<const K: usize, const MASS: bool>(m: &Mechanism, d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64, g: f64) -> Result<Rnea<K>> {
     let (d, dd, ddd) = (&d[..K], &dd[..K], &ddd[..K]);
     let mut acc = Acc::<K, MASS> {
-        g: m.g,
+        g,
         w1w1: w1 * w1,
         m11: m.base_slew_moment,
         cor: SUM0,
@@ -667,12 +667,4 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
     acc.pivots[k] = link.origin();
     acc.link(k, &link, &j.body);
     Ok(link)
-}
-
-/// Whether every loop of `m` is local (module docs).
-pub(crate) fn is_local(m: &Mechanism) -> bool {
-    m.joints().iter().all(|j| match &j.drive {
-        Drive::Direct(t) => t.fixed,
-        Drive::FourBar { rocker, .. } => rocker.fixed,
-    }) && m.k <= MAX_LINKS
 }

@@ -6,17 +6,16 @@
 //! (ρ cos θ1, ρ sin θ1, h) for a slewing arm and at (ρ, 0, h) for a fixed
 //! base (the plane is then the world's x–z plane).
 
-use crate::arm::Arm;
-use crate::closure::{with_links, Closure};
-use crate::coords::{AsCoords, PointJacobian, MAX_COORDS, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::algorithms::closure::{with_links, Closure};
+use crate::fixed::{AsCoords, PointJacobian, MAX_COORDS, MAX_LINKS};
 use crate::error::{check_input, check_result, Error, Result};
-use crate::mechanism::FrameRef;
+use crate::model::FrameRef;
 use crate::planar::V2;
-use crate::sweep::{sweep, Frame, NoBodies, Pt, Swept};
+use crate::pass::kane::{sweep, Frame, NoBodies, Pt, Swept};
 use crate::{Matrix4, Vector3};
 
-/// Largest number of named points of an arm.
-pub const MAX_POINTS: usize = 64;
+pub use crate::fixed::MAX_POINTS;
 
 /// The named points of an arm in world coordinates (m), in the order of
 /// [`Arm::point_names`]. Dereferences to `[Vector3]`.

@@ -40,10 +40,10 @@ impl AssemblyMode {
 /// angles in rad.
 ///
 /// Build with struct-update syntax from the default and check with
-/// [`Params::validate`] (or let [`crate::Arm::new`] do it):
+/// [`Params::validate`] (or let [`crate::paper::arm`] do it):
 ///
 /// ```
-/// use hydroarm::Params;
+/// use hydroarm::paper::Params;
 /// let p = Params { m3: 0.0, m4: 0.0, m6: 0.0, m7: 0.0, ..Params::default() };
 /// assert!(p.validate().is_ok());
 /// ```
@@ -243,7 +243,7 @@ impl Params {
                 requirement: "m2 + m5 must be > 0 (boom and arm cannot both be massless: the mass matrix would be singular)",
             });
         }
-        if !(0.0..=crate::description::validate::MAX_G).contains(&self.g) {
+        if !(0.0..=crate::model::compile::MAX_G).contains(&self.g) {
             return Err(Error::InvalidParameter { name: "g", value: self.g, requirement: "must be in [0, 1e6] (m/s^2, acting along -z)" });
         }
         // A sum that overflows would make the tolerance infinite too.
@@ -455,6 +455,66 @@ impl Params {
     }
 }
 
+impl Params {
+    /// The flat parameters of an arm built from them ([`crate::paper::arm`],
+    /// the `my-hoan-2019` preset), recognised from its description: `Some`
+    /// exactly when [`Params::to_description`] of the recovered parameters
+    /// gives the arm's description back. (l11 = l1 − l10 and l21 = l2 − l23,
+    /// which the description does not hold, come back from those
+    /// differences.)
+    pub fn of(arm: &crate::Arm) -> Option<Params> {
+        Params::from_description(arm.description())
+    }
+
+    /// As [`Params::of`], from a description.
+    pub fn from_description(d: &Description) -> Option<Params> {
+        let [boom, arm] = d.links.as_slice() else { return None };
+        let point = |pts: &std::collections::BTreeMap<String, [f64; 2]>, n: &str, i: usize| pts.get(n).map(|p| p[i]);
+        let mode = |side: Option<Side>, reference: Side| match side {
+            Some(s) if s == reference => Some(AssemblyMode::Reference),
+            Some(_) => Some(AssemblyMode::Flipped),
+            None => None,
+        };
+        let (c1, c2) = (&boom.cylinder, &arm.cylinder);
+        let slew = d.slew.as_ref()?;
+        let (l1, l10) = (point(&d.base.points, "B", 1)?, point(&d.base.points, "A", 1)?);
+        let (l2, l23) = (boom.length?, point(&boom.points, "H", 0)?);
+        let p = Params {
+            l1,
+            l10,
+            l11: l1 - l10,
+            l2,
+            l21: l2 - l23,
+            l22: point(&boom.points, "C", 0)?,
+            l23,
+            l3: c1.closed_length,
+            l4: c1.rod.length?,
+            l5: arm.length?,
+            l51: point(&arm.points, "G", 0)?,
+            l6: c2.closed_length,
+            l7: c2.rod.length?,
+            m1: d.base.mass,
+            m2: boom.mass,
+            m3: c1.barrel.mass,
+            m4: c1.rod.mass,
+            m5: arm.mass,
+            m6: c2.barrel.mass,
+            m7: c2.rod.mass,
+            g: d.g,
+            theta1_min: slew.min?,
+            theta1_max: slew.max?,
+            d4_min: c1.stroke[0],
+            d4_max: c1.stroke[1],
+            d7_min: c2.stroke[0],
+            d7_max: c2.stroke[1],
+            dead_point_margin: d.dead_point_margin,
+            loop1_mode: mode(c1.mode, Side::Left)?,
+            loop2_mode: mode(c2.mode, Side::Right)?,
+        };
+        (p.to_description() == *d).then_some(p)
+    }
+}
+
 /// The flat parameter behind a field of the description that
 /// [`Params::to_description`] builds, for errors: whoever wrote `d4_max`
 /// should read `d4_max`, not `links[0].cylinder.stroke[1]`.
@@ -537,7 +597,7 @@ struct PaperHydraulics {
 
 fn paper_hydraulics() -> Option<PaperHydraulics> {
     // The file ships with the crate and a test parses it.
-    toml::from_str(include_str!("presets/my-hoan-2019-hydraulics.toml")).ok()
+    toml::from_str(include_str!("../presets/my-hoan-2019-hydraulics.toml")).ok()
 }
 
 /// The `source` text of the paper's arm.

@@ -11,6 +11,8 @@ use core::ops::{Deref, DerefMut, Index, IndexMut};
 
 /// Largest number of links K of an arm.
 pub const MAX_LINKS: usize = 6;
+/// Largest number of named points of an arm (linkage pins included).
+pub const MAX_POINTS: usize = 64;
 /// Largest number of active coordinates n = 1 + K (slew + strokes).
 pub const MAX_COORDS: usize = MAX_LINKS + 1;
 /// Largest number of dependent coordinates: four per loop (a four-bar has

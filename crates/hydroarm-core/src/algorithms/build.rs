@@ -1,213 +1,39 @@
-//! The arm: a validated description, compiled (docs/model.md §2).
-//!
-//! [`Arm`] is built once — from a [`Description`], a preset, a file, or the
-//! paper's flat [`Params`] — and is then immutable, cheap to share
-//! (`Send + Sync`) and read by every algorithm. Building it checks every
-//! rule of the description and that each loop closes over its stroke range.
+//! Building an arm (docs/model.md §2): a description is compiled
+//! ([`crate::model::compile`]), then checked where the checks need the
+//! kinematic pass — that each loop closes over its stroke range (the
+//! assembly scan) and that the projected mass matrix is positive definite —
+//! and arms are read from and written to files.
 
-use crate::coords::MAX_LINKS;
-use crate::description::validate::{bad, compile, Names};
 use crate::description::{Description, Payload, Warning};
 use crate::error::{Error, Result};
-use crate::mechanism::{Drive, FrameRef, Mechanism};
-use crate::params::Params;
-use crate::sweep::{sweep, NoBodies};
+use crate::fixed::{Coords, MAX_LINKS};
+use crate::model::arm::Arm;
+use crate::model::compile::{bad, compile};
+use crate::model::hydraulics::Hydraulics;
+use crate::model::Drive;
+use crate::pass::kane::{sweep, Frame, NoBodies};
 use std::path::Path;
-
-/// A hydraulic arm of the class of docs/model.md: an optional slewing base,
-/// a chain of 1 to 6 links in the vertical arm plane, each driven by one
-/// cylinder directly or through a four-bar linkage.
-///
-/// Coordinates: q = (θ1, d_1 … d_K) — the slew angle (rad; only if the arm
-/// slews) and each cylinder's stroke (m). Every method that takes a state
-/// takes q, q̇, q̈ of the arm's own length n ([`Arm::n`]) as anything that
-/// views as `&[f64]` (arrays, slices, `Vec`, nalgebra vectors).
-///
-/// ```
-/// use hydroarm::Arm;
-/// let arm = Arm::default(); // the paper's arm, the my-hoan-2019 preset
-/// assert_eq!(arm.coordinate_names(), ["theta1", "d4", "d7"]);
-/// let z = arm.closure(&[0.0, 0.1, 0.1]).unwrap().z;
-/// assert!(z[0].abs() < 1e-12); // θ2 = 0 at d4 = 0.1
-/// let excavator = Arm::preset("compact-excavator").unwrap();
-/// assert_eq!(excavator.n(), 4);
-/// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct Arm {
-    pub(crate) m: Mechanism,
-    desc: Description,
-    params: Option<Params>,
-    pub(crate) names: Names,
-    warnings: Vec<Warning>,
-    /// The compiled hydraulic data, if the description has them.
-    pub(crate) hydraulics: Option<crate::hydraulics::Hydraulics>,
-}
-
-impl Default for Arm {
-    /// The paper's arm (the `my-hoan-2019` preset).
-    fn default() -> Self {
-        Arm::new(Params::default()).expect("the paper's parameters are valid")
-    }
-}
 
 /// Samples per stroke range in the compile-time scan of where a loop closes.
 const SCAN_SAMPLES: usize = 401;
 
 impl Arm {
-    /// The paper's arm with the given flat parameters: validates them
-    /// ([`Params::validate`]) and builds the arm of
-    /// [`Params::to_description`].
-    pub fn new(params: Params) -> Result<Self> {
-        params.validate()?;
-        let mut arm = Self::from_description(params.to_description()).map_err(|e| crate::params::name_parameter(e, &params))?;
-        arm.params = Some(params);
-        Ok(arm)
-    }
-
     /// Validates a description and compiles it. Errors name the field
     /// that breaks a rule ([`Error::InvalidDescription`]).
     pub fn from_description(desc: Description) -> Result<Self> {
         let (m, names) = compile(&desc)?;
-        let hydraulics = crate::hydraulics::Hydraulics::compile(&desc)?;
-        let mut arm = Arm { m, desc, params: None, names, warnings: Vec::new(), hydraulics };
+        let hydraulics = Hydraulics::compile(&desc)?;
+        let mut arm = Arm::compiled(m, desc, names, hydraulics);
         arm.scan_strokes()?;
         arm.check_mass()?;
         Ok(arm)
     }
 
-    /// The paper's arm (same as [`Default`]).
-    pub fn paper() -> Self {
-        Self::default()
-    }
-
-    /// A preset by name ([`crate::presets::NAMES`]).
-    ///
-    /// ```
-    /// use hydroarm::Arm;
-    /// let crane = Arm::preset("patu-655-crane").unwrap();
-    /// assert!(crane.slews() && crane.links() == 2);
-    /// let err = Arm::preset("no-such-arm").unwrap_err();
-    /// assert!(err.to_string().contains("compact-excavator")); // names the valid ones
-    /// ```
-    pub fn preset(name: &str) -> Result<Self> {
-        crate::presets::arm(name)
-    }
-
-    /// The description the arm was built from (validated, as given).
-    #[inline]
-    pub fn description(&self) -> &Description {
-        &self.desc
-    }
-
-    /// The paper's flat parameters, for an arm built from them
-    /// ([`Arm::new`], [`Default`], the `my-hoan-2019` preset).
-    #[inline]
-    pub fn params(&self) -> Option<&Params> {
-        self.params.as_ref()
-    }
-
-    /// What validation warned about (e.g. a stroke range that reaches past
-    /// where its loop can close, in a description that allows it).
-    pub fn warnings(&self) -> &[Warning] {
-        &self.warnings
-    }
-
     /// The same arm with another payload at the tool point.
     pub fn with_payload(&self, payload: Payload) -> Result<Self> {
-        let mut d = self.desc.clone();
+        let mut d = self.description().clone();
         d.payload = payload;
-        let mut arm = Self::from_description(d)?;
-        arm.params = None;
-        Ok(arm)
-    }
-
-    /// Whether the arm has hydraulic data (docs/model.md §10).
-    #[inline]
-    pub fn has_hydraulics(&self) -> bool {
-        self.hydraulics.is_some()
-    }
-
-    /// n, the number of active coordinates: K strokes, plus 1 if the arm
-    /// slews.
-    #[inline]
-    pub fn n(&self) -> usize {
-        self.m.n()
-    }
-
-    /// K, the number of links (and cylinders, and loops).
-    #[inline]
-    pub fn links(&self) -> usize {
-        self.m.k
-    }
-
-    /// Whether q starts with a slew angle.
-    #[inline]
-    pub fn slews(&self) -> bool {
-        self.m.slew
-    }
-
-    /// Gravitational acceleration, m/s².
-    #[inline]
-    pub fn g(&self) -> f64 {
-        self.m.g
-    }
-
-    /// The dead-point margin on |sin μ|.
-    #[inline]
-    pub fn dead_point_margin(&self) -> f64 {
-        self.m.margin
-    }
-
-    /// Names of q's entries, e.g. `["theta1", "d4", "d7"]`.
-    pub fn coordinate_names(&self) -> &[String] {
-        &self.names.coordinates
-    }
-
-    /// Names of the limits, in the event order of a simulation: the slew's
-    /// `{name}_min`, `{name}_max` (if it slews), each stroke's
-    /// `{coordinate}_min`, `{coordinate}_max`, then each loop's
-    /// `{loop}_dead_point`.
-    pub fn limit_names(&self) -> &[String] {
-        &self.names.limits
-    }
-
-    /// Names of the loops, link order.
-    pub fn loop_names(&self) -> &[String] {
-        &self.names.loops
-    }
-
-    /// Names of the links, base out.
-    pub fn link_names(&self) -> &[String] {
-        &self.names.links
-    }
-
-    /// Names of the cylinders, link order.
-    pub fn cylinder_names(&self) -> &[String] {
-        &self.names.cylinders
-    }
-
-    /// Names of every named point (base first, then link by link; within a
-    /// frame alphabetical), the order of [`Arm::points`].
-    pub fn point_names(&self) -> impl ExactSizeIterator<Item = &str> {
-        self.names.points.iter().map(|(n, _, _)| n.as_str())
-    }
-
-    /// The name of the tool point.
-    pub fn tool_name(&self) -> &str {
-        &self.desc.tool
-    }
-
-    /// The lower and upper limit of coordinate `i` of q (rad or m): the
-    /// slew limits (±∞ where unlimited), the strokes' travel. `None` for
-    /// i ≥ n.
-    pub fn coordinate_limits(&self, i: usize) -> Option<(f64, f64)> {
-        if i >= self.n() {
-            return None;
-        }
-        if self.m.slew && i == 0 {
-            return Some(self.m.slew_limits);
-        }
-        Some(self.m.joints[i - self.m.slew as usize].stroke)
+        Self::from_description(d)
     }
 
     /// The stroke interval (m) over which loop `k` (0-based) can close at
@@ -266,7 +92,7 @@ impl Arm {
                 } else {
                     match sweep::<0, MAX_LINKS, false, _>(&self.m, &d[..k.max(1)], &[], &[], &mut NoBodies) {
                         Ok(s) => {
-                            let base = crate::sweep::Frame::<0>::fixed(self.m.base_origin);
+                            let base = Frame::<0>::fixed(self.m.base_origin);
                             let p = s.link(&base, j.p_link).position(&j.p);
                             let o = s.link(&base, k).position(&t.pivot);
                             (p - o).norm()
@@ -277,11 +103,6 @@ impl Arm {
                 ((t.a - b).abs() - j.l0, t.a + b - j.l0)
             }
         }
-    }
-
-    /// Where a named point sits: its frame and local coordinates.
-    pub(crate) fn point_ref(&self, name: &str) -> Option<(FrameRef, crate::planar::V2)> {
-        self.names.points.iter().find(|(n, _, _)| n == name).map(|(_, f, at)| (*f, *at))
     }
 
     /// Whether loop k closes (positions only) at strokes `d`, and if so its
@@ -388,8 +209,8 @@ impl Arm {
                 let msg = format!(
                     "the stroke range [{lo}, {hi}] m reaches past where loop {loop_name} closes outside its dead-point margin: {coord} in [{first}, {last}] m (sampled) is refused at run time"
                 );
-                if self.desc.allow_partial_assembly {
-                    self.warnings.push(Warning { field, message: msg });
+                if self.description().allow_partial_assembly {
+                    self.warn(Warning { field, message: msg });
                 } else {
                     return Err(bad(field, format!("[{lo}, {hi}]"), format!("{msg}; set allow_partial_assembly = true to accept it")));
                 }
@@ -402,7 +223,7 @@ impl Arm {
     /// mid-travel.
     fn check_mass(&self) -> Result<()> {
         let d = self.mid_strokes();
-        let mut q = crate::coords::Coords::zeros(self.n());
+        let mut q = Coords::zeros(self.n());
         let s = self.m.slew as usize;
         for k in 0..self.m.k {
             q[s + k] = d[k];
@@ -411,7 +232,7 @@ impl Arm {
             let (lo, hi) = self.m.slew_limits;
             q[0] = if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0 };
         }
-        let zero = crate::coords::Coords::zeros(self.n());
+        let zero = Coords::zeros(self.n());
         match self.forward_dynamics(&q, &zero, &zero) {
             Ok(_) | Err(Error::DeadPoint { .. } | Error::OutOfAssembly { .. }) => Ok(()),
             Err(Error::NotPositiveDefinite { .. }) => Err(bad(
@@ -423,52 +244,35 @@ impl Arm {
         }
     }
 
-    /// Loads an arm from a `.toml` or `.json` file: a description (it has
-    /// `links`), or the paper's flat parameters (`l1 … m7`, limits; missing
-    /// ones take the paper's values).
+    /// Loads an arm from a description file, `.toml` or `.json` (by
+    /// extension). (The paper's flat-parameter files load through
+    /// [`crate::paper::load`].)
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))?;
-        let json = match Format::of(path)? {
-            Format::Toml => false,
-            Format::Json => true,
+        let text = read(path)?;
+        let desc = match Format::of(path)? {
+            Format::Toml => Description::from_toml_str(&text),
+            Format::Json => Description::from_json_str(&text),
         };
-        Self::from_str_as(&text, json).map_err(|e| match e {
-            Error::ParameterFile(m) => Error::ParameterFile(format!("{}: {m}", path.display())),
-            other => other,
-        })
+        Self::from_description(desc.map_err(|e| in_file(e, path))?)
     }
 
-    /// Parses TOML: a description or flat parameters (see [`Arm::load`]).
+    /// Parses a TOML description and builds its arm.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        Self::from_str_as(text, false)
+        Self::from_description(Description::from_toml_str(text)?)
     }
 
-    /// Parses JSON: a description or flat parameters (see [`Arm::load`]).
+    /// Parses a JSON description and builds its arm.
     pub fn from_json_str(text: &str) -> Result<Self> {
-        Self::from_str_as(text, true)
-    }
-
-    fn from_str_as(text: &str, json: bool) -> Result<Self> {
-        let has_links = if json {
-            serde_json::from_str::<serde_json::Value>(text).ok().and_then(|v| v.get("links").map(|_| ())).is_some()
-        } else {
-            toml::from_str::<toml::Table>(text).ok().is_some_and(|t| t.contains_key("links"))
-        };
-        match (has_links, json) {
-            (true, false) => Self::from_description(Description::from_toml_str(text)?),
-            (true, true) => Self::from_description(Description::from_json_str(text)?),
-            (false, false) => Self::new(Params::from_toml_str(text)?),
-            (false, true) => Self::new(Params::from_json_str(text)?),
-        }
+        Self::from_description(Description::from_json_str(text)?)
     }
 
     /// Saves the description to a `.toml` or `.json` file (by extension).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = match Format::of(path)? {
-            Format::Toml => self.desc.to_toml_string()?,
-            Format::Json => self.desc.to_json_string()?,
+            Format::Toml => self.description().to_toml_string()?,
+            Format::Json => self.description().to_json_string()?,
         };
         std::fs::write(path, text).map_err(|e| Error::ParameterFile(format!("cannot write {}: {e}", path.display())))
     }
@@ -486,5 +290,18 @@ impl Format {
             Some("json") => Ok(Format::Json),
             _ => Err(Error::ParameterFile(format!("{}: unknown file type; use a .toml or .json extension", path.display()))),
         }
+    }
+}
+
+/// A file's text, or an error that names the file.
+pub(crate) fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))
+}
+
+/// A file error with the file's name in front.
+pub(crate) fn in_file(e: Error, path: &Path) -> Error {
+    match e {
+        Error::ParameterFile(m) => Error::ParameterFile(format!("{}: {m}", path.display())),
+        other => other,
     }
 }

@@ -1,0 +1,24 @@
+//! The algorithms on a compiled arm (docs/model.md §3–8): each file one idea,
+//! each an `impl Arm` block over the kinematic pass ([`crate::pass`]) and the
+//! compiled model ([`crate::model`]).
+//!
+//! - [`closure`]: loop closure z(q), its rates and R;
+//! - [`kinematics`]: named points, the tool's pose, Jacobian and rates;
+//! - [`ik`]: inverse kinematics, every branch;
+//! - [`dynamics`]: inverse and forward dynamics, λ, pin forces, energies;
+//! - `rnea`: the recursive Newton–Euler route for arms with local loops;
+//! - [`state`]: the per-call state at (q, q̇) — closure, energies, M̄, bias —
+//!   filled once and read by several calls;
+//! - [`check_route`]: the redundant-coordinate matrices M(s), C(s, ṡ)ṡ, g(s),
+//!   Φ on an open tree, projected with R — the independent check route;
+//! - `build`: compiling a description into an arm (the assembly scan, the
+//!   mass check) and arm files.
+
+pub(crate) mod build;
+pub mod check_route;
+pub mod closure;
+pub mod dynamics;
+pub mod ik;
+pub mod kinematics;
+pub(crate) mod rnea;
+pub mod state;

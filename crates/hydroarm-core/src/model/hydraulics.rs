@@ -1,0 +1,214 @@
+//! The compiled hydraulic data of an arm (docs/model.md §10): per cylinder
+//! its areas, volumes, friction, end stops, relief and valve, and the
+//! circuit's supply — checked and compiled once from the description's
+//! `hydraulics` tables. The laws that use them are in `crate::hydraulics`.
+
+use crate::fixed::MAX_LINKS;
+use crate::description::{Circuit, CylinderHydraulics, Description};
+use crate::model::compile::bad;
+use crate::error::Result;
+use core::f64::consts::PI;
+
+/// One cylinder's compiled hydraulic data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cyl {
+    /// Cap-side and rod-side areas A_A, A_B, m².
+    pub area_a: f64,
+    pub area_b: f64,
+    /// Chamber volumes at the stroke ends plus hoses: V_A = va0 + A_A (d −
+    /// d_min), V_B = vb0 + A_B (d_max − d), m³.
+    pub va0: f64,
+    pub vb0: f64,
+    /// The stroke's travel, m.
+    pub d_min: f64,
+    pub d_max: f64,
+    pub leakage: f64,
+    pub relief: f64,
+    /// Relief valve: full nominal flow at 10 % over the relief pressure,
+    /// opening smoothly over a 1 % band.
+    pub relief_gain: f64,
+    pub relief_band: f64,
+    pub viscous: f64,
+    pub coulomb: f64,
+    pub stiction: f64,
+    pub v_stribeck: f64,
+    pub v_smooth: f64,
+    pub stop_k: f64,
+    pub stop_c: f64,
+    /// Flow gain K_v = Q_n / √Δp_n of the inflow and of the return edges,
+    /// m³/(s·√Pa), and the laminar drop, Pa.
+    pub kv: f64,
+    pub kv_return: f64,
+    pub dp_lam: f64,
+}
+
+impl Cyl {
+    const NONE: Cyl = Cyl {
+        area_a: 1.0,
+        area_b: 1.0,
+        va0: 1.0,
+        vb0: 1.0,
+        d_min: 0.0,
+        d_max: 1.0,
+        leakage: 0.0,
+        relief: 1.0,
+        relief_gain: 0.0,
+        relief_band: 1.0,
+        viscous: 0.0,
+        coulomb: 0.0,
+        stiction: 0.0,
+        v_stribeck: 1.0,
+        v_smooth: 1.0,
+        stop_k: 0.0,
+        stop_c: 0.0,
+        kv: 0.0,
+        kv_return: 0.0,
+        dp_lam: 1.0,
+    };
+}
+
+/// The compiled circuit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Hydraulics {
+    pub cyl: [Cyl; MAX_LINKS],
+    pub p_supply: f64,
+    pub p_tank: f64,
+    pub p_back: f64,
+    pub beta: f64,
+    pub p_cav: f64,
+    /// A constant-flow pump's flow (m³/s), its line volume (m³) and relief
+    /// valve (as a cylinder's); `None`: constant pressure.
+    pub pump: Option<(f64, f64, f64, f64)>,
+}
+
+fn positive(field: String, v: f64, what: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 && v < 1e30 {
+        Ok(())
+    } else {
+        Err(bad(field, v, format!("must be finite and > 0 ({what})")))
+    }
+}
+
+fn non_negative(field: String, v: f64, what: &str) -> Result<()> {
+    if v.is_finite() && v >= 0.0 && v < 1e30 {
+        Ok(())
+    } else {
+        Err(bad(field, v, format!("must be finite and >= 0 ({what})")))
+    }
+}
+
+impl Hydraulics {
+    /// Checks and compiles the hydraulic data of a description: `None` if
+    /// it has none. With a circuit, every cylinder needs its data.
+    pub(crate) fn compile(d: &Description) -> Result<Option<Hydraulics>> {
+        let Some(c) = &d.hydraulics else {
+            for (i, l) in d.links.iter().enumerate() {
+                if l.cylinder.hydraulics.is_some() {
+                    return Err(bad(
+                        format!("links[{i}].cylinder.hydraulics"),
+                        "(set)",
+                        "cylinder hydraulic data need the arm's [hydraulics] circuit (supply and tank pressures, oil)",
+                    ));
+                }
+            }
+            return Ok(None);
+        };
+        let Circuit { supply_pressure, tank_pressure, back_pressure, bulk_modulus, cavitation_pressure, pump_flow, supply_volume } = c;
+        positive("hydraulics.supply_pressure".into(), *supply_pressure, "Pa, absolute")?;
+        non_negative("hydraulics.tank_pressure".into(), *tank_pressure, "Pa, absolute")?;
+        if tank_pressure >= supply_pressure {
+            return Err(bad("hydraulics.tank_pressure", tank_pressure, format!("must be below the supply pressure {supply_pressure} Pa")));
+        }
+        let p_back = back_pressure.unwrap_or(*tank_pressure);
+        non_negative("hydraulics.back_pressure".into(), p_back, "Pa, absolute")?;
+        positive("hydraulics.bulk_modulus".into(), *bulk_modulus, "Pa")?;
+        positive("hydraulics.cavitation_pressure".into(), *cavitation_pressure, "Pa")?;
+        let mut cyl = [Cyl::NONE; MAX_LINKS];
+        for (i, l) in d.links.iter().enumerate() {
+            let f = |s: &str| format!("links[{i}].cylinder.hydraulics.{s}");
+            let Some(h) = &l.cylinder.hydraulics else {
+                return Err(bad(format!("links[{i}].cylinder.hydraulics"), "(missing)", format!("every cylinder needs hydraulic data when the arm has a [hydraulics] circuit ({} has none)", l.cylinder.name)));
+            };
+            cyl[i] = compile_cylinder(h, l.cylinder.stroke, *supply_pressure, &f)?;
+        }
+        let pump = match pump_flow {
+            None => None,
+            Some(q) => {
+                positive("hydraulics.pump_flow".into(), *q, "m^3/s")?;
+                let v = supply_volume.unwrap_or(1e-3);
+                positive("hydraulics.supply_volume".into(), v, "m^3")?;
+                // The pump's relief: its whole flow at 10 % over the
+                // setting, over a 1 % band.
+                Some((*q, v, *q / (0.1 * supply_pressure), 0.01 * supply_pressure))
+            }
+        };
+        Ok(Some(Hydraulics {
+            cyl,
+            p_supply: *supply_pressure,
+            p_tank: *tank_pressure,
+            p_back,
+            beta: *bulk_modulus,
+            p_cav: *cavitation_pressure,
+            pump,
+        }))
+    }
+}
+
+fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: &dyn Fn(&str) -> String) -> Result<Cyl> {
+    positive(f("bore"), h.bore, "m")?;
+    positive(f("rod_diameter"), h.rod_diameter, "m")?;
+    if h.rod_diameter >= h.bore {
+        return Err(bad(f("rod_diameter"), h.rod_diameter, format!("must be below the bore {} m", h.bore)));
+    }
+    positive(f("dead_volume_a"), h.dead_volume_a, "m^3")?;
+    positive(f("dead_volume_b"), h.dead_volume_b, "m^3")?;
+    non_negative(f("hose_volume"), h.hose_volume, "m^3")?;
+    non_negative(f("leakage"), h.leakage, "m^3/(s Pa)")?;
+    positive(f("relief_pressure"), h.relief_pressure, "Pa")?;
+    let fr = &h.friction;
+    non_negative(f("friction.viscous"), fr.viscous, "N s/m")?;
+    non_negative(f("friction.coulomb"), fr.coulomb, "N")?;
+    let stiction = fr.stiction.unwrap_or(fr.coulomb);
+    non_negative(f("friction.stiction"), stiction, "N")?;
+    if stiction < fr.coulomb {
+        return Err(bad(f("friction.stiction"), stiction, format!("must be >= the Coulomb force {} N", fr.coulomb)));
+    }
+    let v_s = fr.stribeck_velocity.unwrap_or(0.01);
+    positive(f("friction.stribeck_velocity"), v_s, "m/s")?;
+    let v_e = fr.smoothing_velocity.unwrap_or(1e-3);
+    positive(f("friction.smoothing_velocity"), v_e, "m/s")?;
+    non_negative(f("end_stop.stiffness"), h.end_stop.stiffness, "N/m")?;
+    non_negative(f("end_stop.damping"), h.end_stop.damping, "N s/m")?;
+    let v = &h.valve;
+    positive(f("valve.nominal_flow"), v.nominal_flow, "m^3/s")?;
+    positive(f("valve.nominal_pressure_drop"), v.nominal_pressure_drop, "Pa")?;
+    let dp_lam = v.laminar_pressure_drop.unwrap_or(1e5);
+    positive(f("valve.laminar_pressure_drop"), dp_lam, "Pa")?;
+    let q_return = v.return_flow.unwrap_or(v.nominal_flow);
+    positive(f("valve.return_flow"), q_return, "m^3/s")?;
+    let area_a = PI * h.bore * h.bore / 4.0;
+    let area_b = PI * (h.bore * h.bore - h.rod_diameter * h.rod_diameter) / 4.0;
+    let _ = p_supply;
+    Ok(Cyl {
+        area_a,
+        area_b,
+        va0: h.dead_volume_a + h.hose_volume,
+        vb0: h.dead_volume_b + h.hose_volume,
+        d_min: stroke[0],
+        d_max: stroke[1],
+        leakage: h.leakage,
+        relief: h.relief_pressure,
+        relief_gain: v.nominal_flow / (0.1 * h.relief_pressure),
+        relief_band: 0.01 * h.relief_pressure,
+        viscous: fr.viscous,
+        coulomb: fr.coulomb,
+        stiction,
+        v_stribeck: v_s,
+        v_smooth: v_e,
+        stop_k: h.end_stop.stiffness,
+        stop_c: h.end_stop.damping,
+        kv: v.nominal_flow / v.nominal_pressure_drop.sqrt(),
+        kv_return: q_return / v.nominal_pressure_drop.sqrt(),
+        dp_lam,
+    })
+}
