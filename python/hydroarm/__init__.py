@@ -20,9 +20,11 @@ Coordinates (all SI, angles in radians), per arm (:attr:`Arm.n` of them):
 The API (every method of :class:`Arm`; shapes for one state, a batch adds a
 leading ``N``):
 
-- building: ``Arm(**flat)``, ``Arm.preset(name)``, ``Arm.from_file``,
-  ``Arm.from_dict``, ``arm.description``, ``arm.to_file``, ``arm.params``,
-  ``arm.replace(**flat)``, ``arm.with_payload(mass)``;
+- building: ``Arm()`` (the paper's arm), ``Arm.preset(name)``,
+  ``Arm.from_file``, ``Arm.from_dict``, ``arm.description``, ``arm.to_file``,
+  ``arm.with_payload(mass)``, ``arm.summary()``; the paper's flat
+  parameters: ``hydroarm.paper.arm(**flat)``, ``paper.params(arm)``,
+  ``paper.replace(arm, **flat)``;
 - kinematics: ``closure(q)`` → (nz,), ``fk(q)`` → (3,), ``tool_pitch(q)``,
   ``pose(q)`` → (4, 4), ``points(q)`` → dict of (3,), ``jacobian(q)`` →
   (3, n), ``jacobian_dot(q, qd)``, ``ee_velocity(q, qd)`` → (3,),
@@ -41,14 +43,19 @@ leading ``N``):
   valve-driven :class:`ValveSimulation` (pressures, flows, the energy
   integrals :data:`ENERGY_NAMES`); ``hydraulic_state``, ``hydraulic_rhs``
   (the valve-driven right-hand side, for other integrators);
-- the paper's inputs: :mod:`hydroarm.paper`; the presets: :mod:`hydroarm.presets`.
+- the paper's arm, inputs and force law: :mod:`hydroarm.paper`, its cases
+  :mod:`hydroarm.paper_cases`; the presets: :mod:`hydroarm.presets`;
+  workspaces :mod:`hydroarm.workspace`; hydraulic post-processing
+  :mod:`hydroarm.hydraulics`; sampled trajectories :mod:`hydroarm.trajectory`.
 
 Batches: every per-state method takes one state, shape ``(n,)`` per
 argument, or a batch, shape ``(N, n)``. Batches run with the GIL released,
 split over the machine's cores when large. If any state of a batch fails,
 the call raises the error of the failing state with the lowest index; the
 message starts with ``state {i}:`` and the exception's ``index`` attribute
-is ``i`` (``None`` for an unbatched call).
+is ``i`` (``None`` for an unbatched call). With ``errors="nan"`` the failing
+states' rows are NaN instead, and the call returns ``(result, status)``:
+``status`` holds each state's error class name, ``""`` where it succeeded.
 
 Errors: every model error is a :class:`HydroarmError`, which is a
 ``ValueError``; see :mod:`hydroarm.errors`. Input that is not an array of
@@ -67,7 +74,8 @@ Example::
 from __future__ import annotations
 
 from . import _native, errors, paper, presets
-from .arm import FORCE_PROFILES, LIMIT_NAMES, PARAMETER_NAMES, POINT_NAMES, STROKE_LIMITS, Arm
+from ._deprecated import __getattr__
+from .arm import ERRORS, FORCE_PROFILES, Arm
 from .errors import (
     ClosureError,
     DeadPointError,
@@ -98,11 +106,8 @@ __all__ = [
     "SolverError",
     "OptionError",
     "ReliefError",
-    "PARAMETER_NAMES",
-    "POINT_NAMES",
-    "LIMIT_NAMES",
-    "STROKE_LIMITS",
     "FORCE_PROFILES",
+    "ERRORS",
     "Simulation",
     "Crossing",
     "ValveSimulation",

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
-from ._native import InputError, ParameterError
+from ._native import ERROR_CLASSES, InputError, ParameterError
 
 # Kinds of numpy dtype accepted as real numbers: signed, unsigned, float.
 _REAL_KINDS = "iuf"
@@ -108,3 +108,18 @@ def description_json(d: Any) -> str:
         err.name, err.value = field, repr(value)
         raise err
     return json.dumps(plain, allow_nan=False)
+
+
+#: Status names by the native module's codes: "" (no error), then the error classes.
+_STATUS_NAMES = np.asarray(ERROR_CLASSES)
+
+
+def batch_result(result: Any, errors: str, make: Optional[Callable[[Any], Any]] = None) -> Any:
+    """A batch method's result from the native call's: ``make(values)`` (or
+    the values), and with ``errors="nan"`` the tuple ``(that, status)``,
+    ``status`` the class name of each state's error, ``""`` where it
+    succeeded. (An unknown ``errors`` was refused by the native call.)"""
+    if errors == "nan":
+        values, codes = result
+        return (values if make is None else make(values)), _STATUS_NAMES[codes]
+    return result if make is None else make(result)

@@ -10,70 +10,54 @@ then one stroke per cylinder), ``nz`` dependent coordinates
 
 from __future__ import annotations
 
-import difflib
 import errno
 import json
-import math
 import os
+import warnings
 from typing import Any, Callable, Dict, Iterable, List, Optional, Union
 
 import numpy as np
 
 from . import _native
-from ._convert import as_real_array, as_scalars, as_state, as_states, description_json
+from ._convert import as_real_array, as_scalars, as_state, as_states, batch_result, description_json
 from ._native import InputError, OptionError, ParameterError
 from .simulation import Simulation, ValveSimulation
 
-__all__ = ["Arm", "PARAMETER_NAMES", "POINT_NAMES", "LIMIT_NAMES", "STROKE_LIMITS", "FORCE_PROFILES"]
+__all__ = ["Arm", "FORCE_PROFILES", "ERRORS"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-#: Every flat parameter name of the paper's arm that :class:`Arm` accepts,
-#: in the model's order: lengths ``l1 … l7`` (m), masses ``m1 … m7`` (kg),
-#: ``g`` (m/s²), the slew and stroke limits ``theta1_min``, ``theta1_max``
-#: (rad), ``d4_min``, ``d4_max``, ``d7_min``, ``d7_max`` (m),
-#: ``dead_point_margin`` (a bound on ``|sin μ|``), and ``loop1_mode``,
-#: ``loop2_mode`` (``"reference"`` or ``"flipped"``).
-PARAMETER_NAMES: "tuple[str, ...]" = tuple(_native.Arm.param_names())
-
 #: Built-in force profiles of :meth:`Arm.simulate`: ``"paper"`` (the paper's
-#: forces; the paper's arm only), ``"zero"``, ``"hold"`` (the gravity forces
-#: at q0, constant).
+#: forces, :data:`hydroarm.paper.FORCE_PROFILE`; an arm with the paper's
+#: coordinates only), ``"zero"``, ``"hold"`` (the gravity forces at q0,
+#: constant).
 FORCE_PROFILES: "tuple[str, ...]" = tuple(_native.Arm.force_profiles())
 
-#: The integrators of :meth:`Arm.simulate`: ``"RK45"`` (Dormand–Prince 5(4),
-#: explicit, scipy's RK45) and ``"RODAS"`` (RODAS 4(3), an L-stable
-#: Rosenbrock method for the stiff valve-driven model).
-_METHODS: "tuple[str, ...]" = tuple(_native.Arm.methods())
-
-
-def _check_names(names: "list[str]") -> None:
-    for name in names:
-        if name not in PARAMETER_NAMES:
-            close = difflib.get_close_matches(name, PARAMETER_NAMES, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ParameterError(
-                f"unknown parameter {name!r}{hint} The parameters are: {', '.join(PARAMETER_NAMES)}"
-            )
+#: The values of every batch method's ``errors``: ``"raise"`` (the default)
+#: raises the error of the lowest failing state; ``"nan"`` fills a failing
+#: state's rows with NaN and returns ``(result, status)``, ``status`` the
+#: name of each state's error class (``""`` where it succeeded).
+ERRORS: "tuple[str, str]" = ("raise", "nan")
 
 
 def _rebuild(text: str, params: Optional[Dict[str, Any]]) -> "Arm":
     """Unpickles an arm: from its flat parameters where it has them (so they
     are kept), else from its description."""
     if params is not None:
-        return Arm(**params)
+        from . import paper
+
+        return paper.arm(**params)
     return Arm._wrap(_native.Arm.from_json(text))
 
 
 class Arm:
     """A hydraulic arm of the class of docs/model.md, immutable and thread-safe.
 
-    ``Arm()`` is the paper's arm (the ``"my-hoan-2019"`` preset); keyword
-    arguments override its flat parameters by the paper's names (see
-    :data:`PARAMETER_NAMES`), e.g. ``Arm(l11=0.32, l10=0.38, m3=0.0,
-    g=9.80665)``. Lengths are in m, masses in kg, g in m/s², angles in rad.
-    Any other arm comes from a description: :meth:`preset`,
-    :meth:`from_file`, :meth:`from_dict`.
+    ``Arm()`` is the paper's arm (the ``"my-hoan-2019"`` preset). Any arm
+    comes from a description: :meth:`preset`, :meth:`from_file`,
+    :meth:`from_dict`; the paper's arm with other flat parameters from
+    :func:`hydroarm.paper.arm` (``Arm(**flat)`` still builds it, with a
+    ``DeprecationWarning``).
 
     States: ``q`` has the arm's ``n`` entries (:attr:`coordinate_names`):
     the slew angle (rad) if the arm slews, then each cylinder's stroke (m).
@@ -83,21 +67,29 @@ class Arm:
     Batches run without the GIL, split over the machine's cores when large.
     If a state of a batch fails, the call raises the error of the failing
     state with the lowest index; its message starts with ``state {i}:`` and
-    the exception's ``index`` is ``i``.
+    the exception's ``index`` is ``i``. With ``errors="nan"`` a failing
+    state's rows are NaN instead and the call returns ``(result, status)``,
+    ``status`` ``()`` or ``(N,)``: the name of each state's error class
+    (e.g. ``"ClosureError"``), ``""`` where it succeeded (:data:`ERRORS`).
 
     Raises:
-        ParameterError: an unknown name (the message names it and suggests
-            the closest known one), or a value that breaks a rule of the
-            model (e.g. a length ≤ 0, or ``l10 + l11 != l1``).
-        TypeError: a value that is not a real number (or, for the modes, not
-            a string).
+        ParameterError, TypeError: (deprecated flat parameters) as
+            :func:`hydroarm.paper.arm`.
     """
 
     __slots__ = ("_native", "_n", "_cache")
 
     def __init__(self, **params: Any) -> None:
-        _check_names(list(params))
-        self._set(_native.Arm(**params))
+        from . import paper
+
+        if params:
+            shown = ", ".join(f"{k}={v!r}" for k, v in params.items())
+            warnings.warn(
+                f"hydroarm.Arm({shown}) is deprecated: use hydroarm.paper.arm({shown})",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+        self._set(paper.arm(**params)._native)
 
     def _set(self, native: _native.Arm) -> None:
         self._native = native
@@ -182,23 +174,29 @@ class Arm:
         Raises:
             ParameterFileError: unknown extension or the file cannot be written.
         """
+        from . import paper
+
         if self.params is not None and not as_description:
-            self._native.save_params(os.fspath(path))
+            paper.to_file(self, path)
         else:
             self._native.save(os.fspath(path))
 
     def to_toml(self, *, as_description: bool = False) -> str:
         """The arm as TOML text: its flat parameters where it has them (unless
         ``as_description``), else its description (see :meth:`to_file`)."""
+        from . import paper
+
         if self.params is not None and not as_description:
-            return self._native.params_toml()
+            return paper.to_toml(self)
         return self._native.to_toml()
 
     def to_json(self, *, as_description: bool = False) -> str:
         """The arm as JSON text: its flat parameters where it has them (unless
         ``as_description``), else its description (see :meth:`to_file`)."""
+        from . import paper
+
         if self.params is not None and not as_description:
-            return self._native.params_json()
+            return paper.to_json(self)
         return self._native.to_json()
 
     @property
@@ -213,30 +211,22 @@ class Arm:
     @property
     def params(self) -> Optional[Dict[str, Union[float, str]]]:
         """The paper's flat parameters by name (a new dict), for an arm built
-        from them (``Arm()``, ``Arm(**params)``, the ``"my-hoan-2019"``
-        preset, a flat parameter file); ``None`` for any other arm.
+        from them; ``None`` for any other arm: :func:`hydroarm.paper.params`."""
+        from . import paper
 
-        ``Arm(**arm.params) == arm`` where it is not ``None``.
-        """
-        return self._native.params()
+        return paper.params(self)
 
     def replace(self, **params: Any) -> "Arm":
-        """A new arm with this arm's flat parameters, some overridden by name.
+        """Deprecated: :func:`hydroarm.paper.replace` (``paper.replace(arm, **flat)``),
+        which this calls after a ``DeprecationWarning``."""
+        from . import paper
 
-        Raises:
-            ParameterError: an unknown name, a bad value, or an arm not built
-                from flat parameters (edit :attr:`description` and use
-                :meth:`from_dict` instead).
-        """
-        _check_names(list(params))
-        merged = self.params
-        if merged is None:
-            raise ParameterError(
-                f"replace() needs an arm built from the paper's flat parameters; {self.name!r} is a "
-                "description: change arm.description and use Arm.from_dict"
-            )
-        merged.update(params)
-        return Arm(**merged)
+        warnings.warn(
+            "Arm.replace(**flat) is deprecated: use hydroarm.paper.replace(arm, **flat)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return paper.replace(self, **params)
 
     def with_payload(self, mass: float, inertia: Optional[Dict[str, float]] = None) -> "Arm":
         """A new arm with a payload at the tool point (replacing any payload).
@@ -414,11 +404,34 @@ class Arm:
         return hash(self._cached("json", self._native.to_json))
 
     def __repr__(self) -> str:
-        params = self.params
-        if params is not None:
-            changed = [f"{k}={v!r}" for k, v in params.items() if _DEFAULT_PARAMS.get(k) != v]
-            return f"hydroarm.Arm({', '.join(changed)})"
-        return f"<hydroarm.Arm {self.name!r}: n = {self._n} ({', '.join(self.coordinate_names)})>"
+        """One line: the name, q with units, the tool point and the hydraulics (:meth:`summary` in full)."""
+        coords = ", ".join(f"{name} [{unit}]" for name, unit in zip(self.coordinate_names, self._units()))
+        hyd = "hydraulics" if self.has_hydraulics else "no hydraulics"
+        return f"<hydroarm.Arm {self.name!r}: n = {self._n} ({coords}), tool {self.tool_name}, {hyd}>"
+
+    def _units(self) -> "tuple[str, ...]":
+        return tuple("rad" if (self.slews and i == 0) else "m" for i in range(self._n))
+
+    def summary(self) -> str:
+        """A few lines on the arm: its name, each coordinate of q with its unit
+        and limits, its tool point, whether it has hydraulic data (and each
+        cylinder's relief pressure), and whether it is the paper's arm of flat
+        parameters (with those that differ from the paper's)."""
+        from . import paper
+
+        lines = [f"hydroarm.Arm {self.name!r}: n = {self._n}, {self.links} links, tool point {self.tool_name!r}"]
+        for name, unit, (lo, hi) in zip(self.coordinate_names, self._units(), self.coordinate_limits):
+            lines.append(f"  {name:<16} [{lo:.6g}, {hi:.6g}] {unit}")
+        if self.has_hydraulics:
+            reliefs = ", ".join(f"{c} {p * 1e-6:.4g} MPa" for c, p in zip(self.cylinder_names, self.relief_pressures))
+            lines.append(f"  hydraulics: yes (relief: {reliefs})")
+        else:
+            lines.append("  hydraulics: no")
+        flat = self.params
+        if flat is not None:
+            changed = [f"{k}={v!r}" for k, v in flat.items() if paper.DEFAULTS.get(k) != v]
+            lines.append(f"  the paper's flat parameters: hydroarm.paper.arm({', '.join(changed)})")
+        return "\n".join(lines)
 
     def __reduce__(self) -> Any:
         return (_rebuild, (self._native.to_json(), self.params))
@@ -428,7 +441,7 @@ class Arm:
     def _q(self, x: Any, name: str) -> np.ndarray:
         return as_states(x, name, self._n)
 
-    def closure(self, q: Any) -> np.ndarray:
+    def closure(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The dependent angles z (rad, each in (−π, π]) that close the loops at q.
 
         Per loop (:attr:`dependent_names`): the joint angle of link k
@@ -447,9 +460,9 @@ class Arm:
             ClosureError: a stroke outside its loop's assembly domain.
             InputError: NaN or infinite ``q``, or a wrong shape.
         """
-        return self._native.closure(self._q(q, "q"))
+        return batch_result(self._native.closure(self._q(q, "q"), errors), errors)
 
-    def transmission_angles(self, q: Any) -> np.ndarray:
+    def transmission_angles(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """Transmission angles μ (rad, in (−π, π]), one per triangle (:attr:`triangle_names`).
 
         A loop is at a dead point where ``|sin mu|`` of one of its triangles
@@ -461,9 +474,9 @@ class Arm:
         Returns:
             ``(ntri,)`` or ``(N, ntri)``; the paper's arm: ``(mu1, mu2)``.
         """
-        return self._native.transmission_angles(self._q(q, "q"))
+        return batch_result(self._native.transmission_angles(self._q(q, "q"), errors), errors)
 
-    def fk(self, q: Any) -> np.ndarray:
+    def fk(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool point E = (x, y, z) in m (forward kinematics).
 
         Args:
@@ -475,9 +488,9 @@ class Arm:
         Raises:
             ClosureError: a stroke outside its loop's assembly domain.
         """
-        return self._native.fk(self._q(q, "q"))
+        return batch_result(self._native.fk(self._q(q, "q"), errors), errors)
 
-    def tool_pitch(self, q: Any) -> Union[float, np.ndarray]:
+    def tool_pitch(self, q: Any, *, errors: str = "raise") -> Any:
         """The tool's pitch: the angle of the last link's x axis above the horizontal, rad in (−π, π].
 
         For an excavator, the bucket angle; the angle :meth:`ik` takes as
@@ -489,10 +502,11 @@ class Arm:
         Returns:
             a float for one state, ``(N,)`` for a batch.
         """
-        p = self._native.tool_pitch(self._q(q, "q"))
-        return float(p) if p.ndim == 0 else p
+        return batch_result(
+            self._native.tool_pitch(self._q(q, "q"), errors), errors, lambda p: float(p) if p.ndim == 0 else p
+        )
 
-    def pose(self, q: Any) -> np.ndarray:
+    def pose(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool pose ``H0E`` (homogeneous transform, paper eq. (1)).
 
         Args:
@@ -503,9 +517,9 @@ class Arm:
             link's x axis), ``y_E`` (its in-plane normal), ``z_E`` (the arm
             plane's normal) and translation ``E`` in m.
         """
-        return self._native.pose(self._q(q, "q"))
+        return batch_result(self._native.pose(self._q(q, "q"), errors), errors)
 
-    def points(self, q: Any) -> Dict[str, np.ndarray]:
+    def points(self, q: Any, *, errors: str = "raise") -> Any:
         """Every named point of the arm in world coordinates, m.
 
         Args:
@@ -514,10 +528,13 @@ class Arm:
         Returns:
             dict name → ``(3,)`` or ``(N, 3)``, in the order of :attr:`point_names`.
         """
-        pts = self._native.points(self._q(q, "q"))
-        return {name: pts[..., i, :] for i, name in enumerate(self.point_names)}
+        return batch_result(
+            self._native.points(self._q(q, "q"), errors),
+            errors,
+            lambda pts: {name: pts[..., i, :] for i, name in enumerate(self.point_names)},
+        )
 
-    def jacobian(self, q: Any) -> np.ndarray:
+    def jacobian(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool point's Jacobian ``J = dE/dq``.
 
         Args:
@@ -530,9 +547,9 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
-        return self._native.jacobian(self._q(q, "q"))
+        return batch_result(self._native.jacobian(self._q(q, "q"), errors), errors)
 
-    def jacobian_dot(self, q: Any, qd: Any) -> np.ndarray:
+    def jacobian_dot(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
         """The Jacobian's time derivative ``dJ/dt`` along ``qd``, so that ``Ë = J q̈ + J̇ q̇``.
 
         Args:
@@ -542,9 +559,9 @@ class Arm:
         Returns:
             ``(3, n)`` or ``(N, 3, n)``.
         """
-        return self._native.jacobian_dot(self._q(q, "q"), self._q(qd, "qd"))
+        return batch_result(self._native.jacobian_dot(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
-    def ee_velocity(self, q: Any, qd: Any) -> np.ndarray:
+    def ee_velocity(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool point's velocity ``Ė = J q̇`` in m/s.
 
         Args:
@@ -557,9 +574,9 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
-        return self._native.ee_velocity(self._q(q, "q"), self._q(qd, "qd"))
+        return batch_result(self._native.ee_velocity(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
-    def ee_acceleration(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+    def ee_acceleration(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool point's acceleration ``Ë = J q̈ + J̇ q̇`` in m/s².
 
         Args:
@@ -568,14 +585,14 @@ class Arm:
         Returns:
             ``(3,)`` or ``(N, 3)``.
         """
-        return self._native.ee_acceleration(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"))
+        return batch_result(self._native.ee_acceleration(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
 
     # ---- inverse kinematics -----------------------------------------------
 
     def _pitch(self, pitch: Any) -> Optional[np.ndarray]:
         return None if pitch is None else as_scalars(pitch, "pitch")
 
-    def ik(self, target: Any, pitch: Any = None) -> Union[np.ndarray, List[np.ndarray]]:
+    def ik(self, target: Any, pitch: Any = None, *, errors: str = "raise") -> Any:
         """Every inverse-kinematics solution q that puts the tool point at ``target``.
 
         Both sides of the slew axis, both elbows and every linkage branch are
@@ -603,19 +620,20 @@ class Arm:
                 pitch is fixed by the point).
             InputError: NaN or infinite target or pitch, or a wrong shape.
         """
-        packed = self._native.ik(as_states(target, "target", 3), self._pitch(pitch))
         n = self._n
-        cap = (packed.shape[-1] - 1) // n
 
         def unpack(row: np.ndarray) -> np.ndarray:
-            k = int(row[0])
-            return row[1:].reshape(cap, n)[:k].copy()
+            # a failed target (errors="nan") has no solutions: k is NaN
+            k = 0 if np.isnan(row[0]) else int(row[0])
+            return row[1:].reshape(-1, n)[:k].copy()
 
-        if packed.ndim == 1:
-            return unpack(packed)
-        return [unpack(row) for row in packed]
+        def unpack_all(packed: np.ndarray) -> Any:
+            return unpack(packed) if packed.ndim == 1 else [unpack(row) for row in packed]
 
-    def ik_near(self, target: Any, q_prev: Any, pitch: Any = None) -> np.ndarray:
+        packed = self._native.ik(as_states(target, "target", 3), self._pitch(pitch), errors)
+        return batch_result(packed, errors, unpack_all)
+
+    def ik_near(self, target: Any, q_prev: Any, pitch: Any = None, *, errors: str = "raise") -> np.ndarray:
         """The inverse-kinematics solution for ``target`` nearest the configuration ``q_prev``.
 
         Nearest in the Euclidean distance of q (rad² + m²) with the slew
@@ -636,7 +654,7 @@ class Arm:
         Raises:
             ReachError: no solution (see :meth:`ik`).
         """
-        return self._native.ik_near(as_states(target, "target", 3), self._q(q_prev, "q_prev"), self._pitch(pitch))
+        return batch_result(self._native.ik_near(as_states(target, "target", 3), self._q(q_prev, "q_prev"), self._pitch(pitch), errors), errors)
 
     def ik_path(self, targets: Any, q0: Optional[Any] = None, pitches: Optional[Any] = None) -> np.ndarray:
         """Inverse kinematics along a path of tool-point targets, following one branch.
@@ -673,7 +691,7 @@ class Arm:
 
     # ---- dynamics ---------------------------------------------------------
 
-    def inverse_dynamics(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+    def inverse_dynamics(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
         """The actuator forces τq that give the motion: ``M̄ q̈ + C̄ q̇ + Ḡ`` (paper eq. (22)).
 
         τq has one entry per coordinate: the slew torque (N·m), each
@@ -693,9 +711,9 @@ class Arm:
             InputError: NaN or infinite input, or a wrong shape.
             SolverError: a result that overflows.
         """
-        return self._native.inverse_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"))
+        return batch_result(self._native.inverse_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
 
-    def forward_dynamics(self, q: Any, qd: Any, tau: Any) -> np.ndarray:
+    def forward_dynamics(self, q: Any, qd: Any, tau: Any, *, errors: str = "raise") -> np.ndarray:
         """The accelerations q̈ (rad/s², m/s²) under the actuator forces ``tau``.
 
         Solves ``M̄ q̈ = tau − C̄ q̇ − Ḡ`` (paper eq. (22)).
@@ -712,9 +730,9 @@ class Arm:
             DeadPointError, ClosureError, InputError: as :meth:`inverse_dynamics`.
             SolverError: ``M̄`` is not positive definite.
         """
-        return self._native.forward_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(tau, "tau"))
+        return batch_result(self._native.forward_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(tau, "tau"), errors), errors)
 
-    def constraint_forces(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
+    def constraint_forces(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
         """Loop-closure multipliers λ (N) of ``M s̈ + C ṡ + g + Φsᵀ λ = τ`` for the motion.
 
         Per loop, in link k−1's axes: two for a direct loop (the cut at the
@@ -729,9 +747,9 @@ class Arm:
         Returns:
             ``(nz,)`` or ``(N, nz)``.
         """
-        return self._native.constraint_forces(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"))
+        return batch_result(self._native.constraint_forces(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
 
-    def pin_forces(self, q: Any, qd: Any, qdd: Any) -> Dict[str, np.ndarray]:
+    def pin_forces(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
         """The forces (N, world axes) at every pin of every loop for the motion.
 
         Per direct loop: at the rod's pin the force on the driven link, at
@@ -749,10 +767,13 @@ class Arm:
             dict pin name (:attr:`pin_names`; ``{loop}.{pin}`` for a point
             that is a pin of several loops) → ``(3,)`` or ``(N, 3)``.
         """
-        f = self._native.pin_forces(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"))
-        return {key: f[..., i, :] for i, key in enumerate(self._pin_keys())}
+        return batch_result(
+            self._native.pin_forces(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors),
+            errors,
+            lambda f: {key: f[..., i, :] for i, key in enumerate(self._pin_keys())},
+        )
 
-    def mass_matrix(self, q: Any) -> np.ndarray:
+    def mass_matrix(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The projected mass matrix ``M̄ = Rᵀ M R`` of paper eq. (22), symmetric positive definite.
 
         Units by entry: kg·m² (slew row and column), kg (the strokes' block);
@@ -767,9 +788,9 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
-        return self._native.mass_matrix(self._q(q, "q"))
+        return batch_result(self._native.mass_matrix(self._q(q, "q"), errors), errors)
 
-    def coriolis(self, q: Any, qd: Any) -> np.ndarray:
+    def coriolis(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
         """The velocity terms ``C̄ q̇`` of paper eq. (22) (N·m, N).
 
         Args:
@@ -778,9 +799,9 @@ class Arm:
         Returns:
             ``(n,)`` or ``(N, n)``.
         """
-        return self._native.coriolis(self._q(q, "q"), self._q(qd, "qd"))
+        return batch_result(self._native.coriolis(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
-    def gravity(self, q: Any) -> np.ndarray:
+    def gravity(self, q: Any, *, errors: str = "raise") -> np.ndarray:
         """The gravity terms ``Ḡ = Rᵀ g(s)`` of paper eq. (22) (N·m, N): the forces that hold the arm still.
 
         Args:
@@ -789,9 +810,9 @@ class Arm:
         Returns:
             ``(n,)`` or ``(N, n)``.
         """
-        return self._native.gravity(self._q(q, "q"))
+        return batch_result(self._native.gravity(self._q(q, "q"), errors), errors)
 
-    def energy(self, q: Any, qd: Any) -> Dict[str, Union[float, np.ndarray]]:
+    def energy(self, q: Any, qd: Any, *, errors: str = "raise") -> Any:
         """Kinetic, potential and total energy (J) of the state.
 
         The potential is ``g Σ m_i h_i`` with heights from the base frame's ground.
@@ -803,10 +824,12 @@ class Arm:
             dict ``{"kinetic", "potential", "total"}`` of floats (one state)
             or ``(N,)`` arrays (a batch).
         """
-        e = self._native.energy(self._q(q, "q"), self._q(qd, "qd"))
-        if e.ndim == 1:
-            return {"kinetic": float(e[0]), "potential": float(e[1]), "total": float(e[2])}
-        return {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
+        def named(e: np.ndarray) -> Dict[str, Any]:
+            if e.ndim == 1:
+                return {"kinetic": float(e[0]), "potential": float(e[1]), "total": float(e[2])}
+            return {"kinetic": e[:, 0], "potential": e[:, 1], "total": e[:, 2]}
+
+        return batch_result(self._native.energy(self._q(q, "q"), self._q(qd, "qd"), errors), errors, named)
 
     # ---- hydraulics -------------------------------------------------------
 
@@ -858,8 +881,8 @@ class Arm:
             self._native.hydraulic_layout()
 
     def hydraulic_inverse_dynamics(
-        self, q: Any, qd: Any, qdd: Any, on_relief: str = "flag"
-    ) -> Dict[str, Any]:
+        self, q: Any, qd: Any, qdd: Any, on_relief: str = "flag", *, errors: str = "raise"
+    ) -> Any:
         """The pressures, flows and power the motion (q, qd, qdd) needs (docs/model.md §10.3).
 
         Each cylinder's force is its rigid-body force (:meth:`inverse_dynamics`)
@@ -887,9 +910,14 @@ class Arm:
             ``(K,)`` Pa (absolute); ``"q_a"``, ``"q_b"`` ``(K,)`` m³/s;
             ``"power"`` ``(K,)`` W; ``"total_power"`` ``()`` W;
             ``"pump_flow"`` ``()`` m³/s; ``"pump_pressure"`` ``()`` Pa;
-            ``"pump_power"`` ``()`` W; ``"over_relief"`` ``(K,)`` bool (the
-            loaded chamber's pressure, max(p_a, p_b), exceeds that
-            cylinder's :attr:`relief_pressures`).
+            ``"pump_power"`` ``()`` W; ``"loaded_chamber"`` ``(K,)`` str, the
+            chamber that holds the load: ``"a"`` where the force is ≥ 0,
+            ``"b"`` where it is < 0 (the other is at the back pressure);
+            ``"p_loaded"`` ``(K,)`` Pa, that chamber's pressure;
+            ``"over_relief"`` ``(K,)`` bool (``p_loaded`` exceeds that
+            cylinder's :attr:`relief_pressures`). With ``errors="nan"``
+            (see :class:`Arm`), a failed state's numbers are NaN, its
+            ``loaded_chamber`` ``""``.
 
         Raises:
             ReliefError: with ``on_relief="raise"``, a state over relief; its
@@ -902,20 +930,13 @@ class Arm:
         """
         if on_relief not in ("flag", "raise"):
             raise OptionError(f"on_relief must be 'flag' or 'raise', got {on_relief!r}")
+        from .hydraulics import inverse_dynamics_dict
+
         packed = self._native.hydraulic_inverse_dynamics(
-            self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), on_relief == "raise"
+            self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), on_relief == "raise", errors
         )
         k = self.links
-        # one state: the scalars are Python floats, as elsewhere in the API
-        scalar = float if packed.ndim == 1 else (lambda a: a)
-        out: Dict[str, Any] = {"slew_torque": scalar(packed[..., 0])}
-        for j, key in enumerate(("rigid", "friction", "force", "p_a", "p_b", "q_a", "q_b", "power")):
-            out[key] = packed[..., 1 + j * k : 1 + (j + 1) * k]
-        out["over_relief"] = packed[..., 1 + 8 * k : 1 + 9 * k] > 0.5
-        tail = 1 + 9 * k
-        for j, key in enumerate(("total_power", "pump_flow", "pump_pressure", "pump_power")):
-            out[key] = scalar(packed[..., tail + j])
-        return out
+        return batch_result(packed, errors, lambda p: inverse_dynamics_dict(p, k))
 
     def hydraulic_state(
         self, q: Any, qd: Any, p_a: Any, p_b: Any, p_s: Optional[float] = None
@@ -947,8 +968,8 @@ class Arm:
         )
 
     def hydraulic_rhs(
-        self, y: Any, spool: Any, slew_torque: Any = 0.0, end_stops: bool = True
-    ) -> np.ndarray:
+        self, y: Any, spool: Any, slew_torque: Any = 0.0, end_stops: bool = True, *, errors: str = "raise"
+    ) -> Any:
         """dy/dt of the valve-driven model (docs/model.md §10.4), for checks with other integrators.
 
         The state y packs q ``(n,)``, qd ``(n,)``, the chamber pressures, the
@@ -975,12 +996,14 @@ class Arm:
             ClosureError, DeadPointError, InputError: as :meth:`forward_dynamics`.
         """
         length: int = self._cached("hydraulic_len", lambda: self._native.hydraulic_layout()["len"])
-        return self._native.hydraulic_rhs(
+        raw = self._native.hydraulic_rhs(
             as_states(y, "y", length),
             as_states(spool, "spool", self.links),
             as_scalars(slew_torque, "slew_torque"),
             bool(end_stops),
+            errors,
         )
+        return batch_result(raw, errors)
 
     # ---- simulation -------------------------------------------------------
 
@@ -996,15 +1019,15 @@ class Arm:
         terminal: Union[None, bool, str, Iterable[str]] = None,
         *,
         t0: float = 0.0,
-        max_step: float = math.inf,
-        min_step: float = 0.0,
+        max_step: Optional[float] = None,
+        min_step: Optional[float] = None,
         first_step: Optional[float] = None,
         max_steps: Optional[int] = None,
         fixed_step: Optional[float] = None,
-        end_stops: bool = True,
+        end_stops: Optional[bool] = None,
         valves: Union[None, Any, Callable[..., Any]] = None,
         p0: Optional[Any] = None,
-        method: str = "RK45",
+        method: Optional[str] = None,
     ) -> Simulation:
         """Integrates the forward dynamics from ``(q0, qd0)`` over ``[t0, t_end]``.
 
@@ -1029,6 +1052,10 @@ class Arm:
         relief pressure (``{cylinder}_a_relief``, ``{cylinder}_b_relief``;
         :attr:`valve_event_names`).
 
+        Every option left ``None`` takes the core's default
+        (:func:`hydroarm.simulation.defaults` lists them; the numbers below
+        are checked against it).
+
         Args:
             q0: ``(n,)``: q at ``t0`` (rad, m).
             qd0: ``(n,)``: its rate (rad/s, m/s).
@@ -1046,10 +1073,10 @@ class Arm:
                 status ``"non_finite_force"``. Valve-driven: the slew torque
                 only (N·m; an arm that slews), a number or a callable
                 ``tau(t, q, qd) -> float``; by default 0.
-            rtol: relative tolerance, in [0, 1]; by default 1e-8
+            rtol: relative tolerance, in [0, 1]; the core's default 1e-8
                 (force-driven) or 1e-6 (valve-driven).
             atol: absolute tolerance. Force-driven: a number or ``2n`` numbers
-                (per component of ``(q, qd)``), by default 1e-10.
+                (per component of ``(q, qd)``), the core's default 1e-10.
                 Valve-driven: a number (on q and qd) or a dict with any of
                 ``"q"`` (on q and qd: rad, m, rad/s, m/s; default 1e-9),
                 ``"p"`` (on the pressures, Pa; default 1e-2) and ``"e"`` (on
@@ -1066,8 +1093,8 @@ class Arm:
                 with status ``"step_underflow"``. Valve-driven runs take
                 ``max_step`` only.
             max_steps: budget of accepted steps (status
-                ``"max_steps_exceeded"``); by default 100 000 (force-driven)
-                or 1 000 000 (valve-driven).
+                ``"max_steps_exceeded"``); the core's default 100 000
+                (force-driven) or 1 000 000 (valve-driven).
             fixed_step: a fixed step size (s) without error control, for
                 convergence studies (force-driven only).
             end_stops: whether a cylinder that runs past an end of its travel
@@ -1077,7 +1104,7 @@ class Arm:
                 without. ``False`` lets the strokes run free past their
                 limits, as the paper's model does (its forward-dynamics case
                 falls through ``d4_min`` and ``d7_min`` into loop 2's dead
-                point only then).
+                point only then). The core's default: ``True``.
             valves: the spools (valve-driven model): ``(K,)`` constant spool
                 positions in [−1, 1] (run without the GIL), or a callable
                 ``valves(t, q, qd, p_a, p_b)`` (fresh ``(n,)``, ``(n,)``,
@@ -1090,7 +1117,8 @@ class Arm:
                 of a constant-flow pump; by default the meter-in holding
                 pressures at q0 (:meth:`hydraulic_inverse_dynamics` at
                 ``(q0, 0, 0)``) and the circuit's supply pressure.
-            method: the integrator, ``"RK45"`` or ``"RODAS"``.
+            method: the integrator, ``"RK45"`` (the core's default) or
+                ``"RODAS"``.
 
         Returns:
             A :class:`~hydroarm.Simulation` with ``(m, n)`` arrays ``q``,
@@ -1111,164 +1139,39 @@ class Arm:
         n = self._n
         q0 = as_state(q0, "q0", n)
         qd0 = as_state(qd0, "qd0", n)
-        te = None
+        span = (float(t0), float(t_end))
+        # Every option as given, None for the core's default: the native
+        # module parses and the core checks them.
+        options = dict(rtol=rtol, atol=atol, t_eval=t_eval, terminal=terminal, max_step=max_step,
+                       max_steps=max_steps, end_stops=end_stops, method=method)  # fmt: skip
+        options.update(min_step=min_step, first_step=first_step, fixed_step=fixed_step)
         if t_eval is not None:
-            te_arr = as_real_array(t_eval, "t_eval")
-            if te_arr.ndim != 1:
-                raise InputError(f"t_eval must be a 1-D array of times, got shape {te_arr.shape}")
-            te = te_arr.tolist()
-        if method not in _METHODS:
-            raise OptionError(f"method: unknown integrator {method!r}; the methods are: {', '.join(_METHODS)}")
+            options["t_eval"] = as_real_array(t_eval, "t_eval")
         if valves is not None:
-            return self._simulate_valves(
-                q0, qd0, (float(t0), float(t_end)), tau, rtol, atol, te, terminal, valves, p0, method,
-                max_step=max_step, min_step=min_step, first_step=first_step, max_steps=max_steps,
-                fixed_step=fixed_step, end_stops=end_stops,
-            )  # fmt: skip
+            self._need_hydraulics()
+            if not callable(valves):
+                valves = as_state(valves, "valves", self.links)
+            raw = self._native.simulate_valves(q0, qd0, span, valves, self._pressures(p0), tau, **options)
+            return ValveSimulation(raw, self.valve_event_names, self.cylinder_names)
         if tau is None:
             raise TypeError(
                 f"simulate() needs tau (the force law) or valves (the valve-driven model); tau may be a "
                 f"callable tau(t, q, qd), one of {FORCE_PROFILES}, or {n} constant forces"
             )
         if not isinstance(tau, str) and not callable(tau):
-            if np.ndim(tau) == 0:
-                raise TypeError(
-                    f"tau must be a callable tau(t, q, qd), one of {FORCE_PROFILES}, or {n} constant "
-                    f"forces, got {type(tau).__name__}"
-                )
-            tau = as_state(tau, "tau", n)
-            bad = np.flatnonzero(~np.isfinite(tau))
-            if bad.size:
-                raise InputError(f"input tau[{bad[0]}] = {tau[bad[0]]} is not finite")
-        names = self._terminal_names(terminal, self.stroke_limit_names)
-        atol_list = [float(x) for x in np.atleast_1d(as_real_array(1e-10 if atol is None else atol, "atol")).ravel()]
-        raw = self._native.simulate(
-            q0,
-            qd0,
-            (float(t0), float(t_end)),
-            tau,
-            rtol=1e-8 if rtol is None else float(rtol),
-            atol=atol_list,
-            t_eval=te,
-            terminal=names,
-            max_step=float(max_step),
-            min_step=float(min_step),
-            first_step=None if first_step is None else float(first_step),
-            max_steps=100_000 if max_steps is None else int(max_steps),
-            fixed_step=None if fixed_step is None else float(fixed_step),
-            end_stops=bool(end_stops),
-            method=method,
-        )
-        return Simulation(raw, self.limit_names)
+            tau = as_real_array(tau, "tau")
+            if tau.ndim == 1:
+                tau = as_state(tau, "tau", n)
+        return Simulation(self._native.simulate(q0, qd0, span, tau, **options), self.limit_names)
 
-    @staticmethod
-    def _terminal_names(terminal: Union[None, bool, str, Iterable[str]], every: "tuple[str, ...]") -> List[str]:
-        if terminal is None or terminal is False:
-            return []
-        if terminal is True:
-            return list(every)
-        if isinstance(terminal, str):
-            return [terminal]
-        return list(terminal)
-
-    def _simulate_valves(
-        self,
-        q0: np.ndarray,
-        qd0: np.ndarray,
-        t_span: "tuple[float, float]",
-        tau: Any,
-        rtol: Optional[float],
-        atol: Any,
-        te: Optional[List[float]],
-        terminal: Union[None, bool, str, Iterable[str]],
-        valves: Any,
-        p0: Optional[Any],
-        method: str,
-        *,
-        max_step: float,
-        min_step: float,
-        first_step: Optional[float],
-        max_steps: Optional[int],
-        fixed_step: Optional[float],
-        end_stops: bool,
-    ) -> "ValveSimulation":
-        """The valve-driven branch of :meth:`simulate` (its docs)."""
-        self._need_hydraulics()
-        for name, value, default in (("min_step", min_step, 0.0), ("first_step", first_step, None), ("fixed_step", fixed_step, None)):
-            if value != default:
-                raise OptionError(f"{name} is an option of the force-driven simulation only; a valve-driven run takes max_step")
+    def _pressures(self, p0: Optional[Any]) -> Optional["tuple[list, list, Optional[float]]"]:
+        """``p0`` of a valve-driven :meth:`simulate` as lists, shapes checked."""
+        if p0 is None:
+            return None
         k = self.links
-        if isinstance(tau, str):
-            raise TypeError(
-                f"with valves, tau is the slew torque only: a number (N·m) or a callable tau(t, q, qd) -> float, "
-                f"not the force profile {tau!r}"
-            )
-        if not callable(valves):
-            valves = as_state(valves, "valves", k)
-            bad = np.flatnonzero(~np.isfinite(valves))
-            if bad.size:
-                raise InputError(f"input valves[{bad[0]}] = {valves[bad[0]]} is not finite")
-        tol = {"q": 1e-9, "p": 1e-2, "e": 1e-6}
-        if isinstance(atol, dict):
-            unknown = sorted(set(atol) - set(tol))
-            if unknown:
-                raise OptionError(
-                    f"atol: unknown key {unknown[0]!r}; a valve-driven run's atol keys are 'q' (on q and qd), "
-                    "'p' (pressures, Pa) and 'e' (energy integrals, J)"
-                )
-            tol.update({key: float(v) for key, v in atol.items()})
-        elif atol is not None:
-            if np.ndim(atol) != 0:
-                raise InputError(
-                    "atol of a valve-driven run must be a number (on q and qd) or a dict with keys 'q', 'p', 'e'"
-                )
-            tol["q"] = float(atol)
-        pressures = None
-        if p0 is not None:
-            if isinstance(p0, np.ndarray) and p0.ndim == 2:
-                p0 = tuple(p0)
-            if not isinstance(p0, (tuple, list)) or len(p0) not in (2, 3):
-                raise InputError("p0 must be (p_a, p_b) or (p_a, p_b, p_s): the chamber pressures (K,) each, Pa")
-            p_s = None if len(p0) == 2 or p0[2] is None else float(p0[2])
-            pressures = (as_state(p0[0], "p0[0] (p_a)", k).tolist(), as_state(p0[1], "p0[1] (p_b)", k).tolist(), p_s)
-        every = tuple(x for x in self.valve_event_names if not x.endswith("_dead_point"))
-        raw = self._native.simulate_valves(
-            q0,
-            qd0,
-            t_span,
-            valves,
-            pressures,
-            tau,
-            rtol=1e-6 if rtol is None else float(rtol),
-            atol_q=tol["q"],
-            atol_p=tol["p"],
-            atol_e=tol["e"],
-            max_step=float(max_step),
-            max_steps=1_000_000 if max_steps is None else int(max_steps),
-            t_eval=te,
-            end_stops=bool(end_stops),
-            terminal=self._terminal_names(terminal, every),
-            method=method,
-        )
-        raw["end_stops"] = bool(end_stops)
-        raw["end_stop_forces"] = raw["end_stop"] if end_stops else None
-        return ValveSimulation(raw, self.valve_event_names, self.cylinder_names)
-
-
-_PAPER = Arm()
-_DEFAULT_PARAMS: Dict[str, Union[float, str]] = _PAPER.params or {}
-
-#: Names of the points of the paper's arm that :meth:`Arm.points` returns, in
-#: its order: A, B (the column's pins: cylinder 1's lower pivot, the boom
-#: pivot), C, F, H (on the boom: cylinder 1's upper pivot, the arm pivot,
-#: cylinder 2's lower pivot), E, G (on the arm: the end effector, cylinder
-#: 2's upper pivot).
-POINT_NAMES: "tuple[str, ...]" = _PAPER.point_names
-
-#: Names of every limit of the paper's arm, in event order: the six slew and
-#: stroke limits, then the two dead points.
-LIMIT_NAMES: "tuple[str, ...]" = _PAPER.limit_names
-
-#: The slew and stroke limits of the paper's arm, which
-#: ``simulate(terminal=...)`` can make terminal.
-STROKE_LIMITS: "tuple[str, ...]" = _PAPER.stroke_limit_names
+        if isinstance(p0, np.ndarray) and p0.ndim == 2:
+            p0 = tuple(p0)
+        if not isinstance(p0, (tuple, list)) or len(p0) not in (2, 3):
+            raise InputError("p0 must be (p_a, p_b) or (p_a, p_b, p_s): the chamber pressures (K,) each, Pa")
+        p_s = None if len(p0) == 2 or p0[2] is None else float(p0[2])
+        return as_state(p0[0], "p0[0] (p_a)", k).tolist(), as_state(p0[1], "p0[1] (p_b)", k).tolist(), p_s

@@ -12,7 +12,7 @@ import numpy as np
 from . import _native
 from ._native import OptionError
 
-__all__ = ["Simulation", "Crossing", "ValveSimulation", "ENERGY_NAMES"]
+__all__ = ["Simulation", "Crossing", "ValveSimulation", "ENERGY_NAMES", "defaults"]
 
 #: The energy integrals of a valve-driven run (J, :attr:`ValveSimulation.energies`),
 #: in the state's order: ``"pump"`` (the pump's work), ``"throttling"``
@@ -23,6 +23,19 @@ __all__ = ["Simulation", "Crossing", "ValveSimulation", "ENERGY_NAMES"]
 #: pump = throttling + tank + compression + leakage + piston, and
 #: piston + slew = Δ(kinetic + potential) + friction + end_stops.
 ENERGY_NAMES: "tuple[str, ...]" = tuple(_native.ENERGY_NAMES)
+
+
+def defaults(valves: bool = False) -> Dict[str, Any]:
+    """The core's default options of :meth:`hydroarm.Arm.simulate` (a new dict):
+    what an option left ``None`` takes.
+
+    Force-driven: ``rtol``, ``atol``, ``max_step``, ``min_step``,
+    ``first_step``, ``max_steps``, ``fixed_step``, ``end_stops``, ``method``.
+    Valve-driven (``valves=True``): ``rtol``, ``atol`` (a dict: ``"q"`` on q
+    and qd, ``"p"`` on the pressures, ``"e"`` on the energy integrals),
+    ``max_step``, ``max_steps``, ``end_stops``, ``method``.
+    """
+    return _native.valve_sim_defaults() if valves else _native.sim_defaults()
 
 
 class Crossing(NamedTuple):
@@ -43,6 +56,11 @@ class Crossing(NamedTuple):
     direction: int
     q: np.ndarray
     qd: np.ndarray
+
+    @property
+    def direction_word(self) -> str:
+        """The direction in words: ``"upward"`` (+1), ``"downward"`` (−1)."""
+        return {1: "upward", -1: "downward"}.get(int(self.direction), "either way")
 
 
 class Simulation:

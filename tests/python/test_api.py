@@ -33,7 +33,9 @@ def test_every_public_name_has_a_docstring():
             obj = getattr(cls, name)
             if callable(obj) and not inspect.getdoc(obj):
                 missing.append(f"{cls.__name__}.{name}")
-    for module in (hydroarm.paper, hydroarm.presets):
+    from hydroarm import columns, hydraulics, paper_cases, simulation, trajectory, workspace
+
+    for module in (hydroarm.paper, hydroarm.presets, columns, hydraulics, paper_cases, simulation, trajectory, workspace):
         for name in module.__all__:
             obj = getattr(module, name)
             if callable(obj) and not inspect.getdoc(obj):
@@ -43,7 +45,7 @@ def test_every_public_name_has_a_docstring():
 
 NOT_PER_STATE = {
     "from_file", "from_toml", "from_json", "from_dict", "preset", "to_file", "to_toml", "to_json",
-    "replace", "with_payload",
+    "replace", "with_payload", "summary",
 }  # fmt: skip
 
 
@@ -71,7 +73,8 @@ def test_typed_package_files():
     files = {p.name for p in resources.files("hydroarm").iterdir()}
     assert {
         "py.typed", "_native.pyi", "__init__.py", "arm.py", "simulation.py", "presets.py", "errors.py",
-        "_convert.py", "paper.py",
+        "_convert.py", "paper.py", "paper_cases.py", "workspace.py", "hydraulics.py", "trajectory.py",
+        "columns.py",
     } <= files  # fmt: skip
 
 

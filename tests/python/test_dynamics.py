@@ -93,7 +93,7 @@ def test_forward_inverse_round_trip(arm, states):
 def test_pin_forces_of_massless_cylinders_are_axial(states):
     # A massless cylinder is a two-force member: it pushes on its upper pin
     # along its own axis with its own force F4 (F7).
-    arm = hydroarm.Arm(m3=0.0, m4=0.0, m6=0.0, m7=0.0)
+    arm = hydroarm.paper.arm(m3=0.0, m4=0.0, m6=0.0, m7=0.0)
     q, qd, qdd = states
     tau = arm.inverse_dynamics(q, qd, qdd)
     pins = arm.pin_forces(q, qd, qdd)
@@ -123,12 +123,12 @@ def test_constraint_forces_are_pin_forces(arm, states):
 def test_massless_cylinders_case(states):
     # The paper's first inverse-dynamics case differs from the second only by
     # the cylinders' masses.
-    a0 = hydroarm.Arm(m3=0.0, m4=0.0, m6=0.0, m7=0.0)
+    a0 = hydroarm.paper.arm(m3=0.0, m4=0.0, m6=0.0, m7=0.0)
     q, qd, qdd = states
     assert not np.allclose(a0.inverse_dynamics(q, qd, qdd), hydroarm.Arm().inverse_dynamics(q, qd, qdd))
 
 
 @pytest.mark.parametrize("g", [0.0, 9.80665])
 def test_gravity_scales_with_g(g):
-    arm = hydroarm.Arm(g=g)
+    arm = hydroarm.paper.arm(g=g)
     np.testing.assert_allclose(arm.gravity(Q0), np.array(HOLDING) * g / 9.81, atol=1e-4)

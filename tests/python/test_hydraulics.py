@@ -144,7 +144,9 @@ def test_arm_without_hydraulic_data_says_so():
 # ---- hydraulic inverse dynamics ------------------------------------------------
 
 SCALARS = ("slew_torque", "total_power", "pump_flow", "pump_pressure", "pump_power")
-PER_CYLINDER = ("rigid", "friction", "force", "p_a", "p_b", "q_a", "q_b", "power", "over_relief")
+PER_CYLINDER = (
+    "rigid", "friction", "force", "p_a", "p_b", "q_a", "q_b", "power", "over_relief", "p_loaded", "loaded_chamber",
+)  # fmt: skip
 
 
 def motion(arm, sign):
@@ -225,11 +227,51 @@ def test_inverse_dynamics_is_meter_in(name, sign):
     assert not h["over_relief"].any()
 
 
+@pytest.mark.parametrize("name", list(PRESET_ARMS))
+def test_loaded_chamber_is_the_one_that_holds_the_load(name):
+    # docs/model.md §10.3: F >= 0 loads A (p_b at the back pressure), F < 0
+    # loads B (p_a at the back pressure); p_loaded is that chamber's pressure.
+    arm = PRESET_ARMS[name]
+    rng = np.random.default_rng(11)
+    N = 40
+    q = mid_travel(arm) + rng.uniform(-0.02, 0.02, (N, arm.n))
+    qd = rng.uniform(-0.05, 0.05, (N, arm.n))
+    qdd = rng.uniform(-3.0, 3.0, (N, arm.n))
+    h = arm.hydraulic_inverse_dynamics(q, qd, qdd)
+    back = circuit(arm)["back_pressure"]
+    aa, ab = areas(arm)
+    a = h["force"] >= 0
+    assert a.any() and (~a).any(), "both signs of force occur"
+    np.testing.assert_array_equal(h["loaded_chamber"], np.where(a, "a", "b"))
+    np.testing.assert_array_equal(h["p_loaded"], np.where(a, h["p_a"], h["p_b"]))
+    np.testing.assert_allclose(np.where(a, h["p_b"], h["p_a"]), back, rtol=1e-12)
+    # the loaded chamber alone carries the force against the back pressure
+    carried = np.where(a, h["p_loaded"] * aa - back * ab, back * aa - h["p_loaded"] * ab)
+    np.testing.assert_allclose(carried, h["force"], rtol=1e-9, atol=1e-9)
+    # one state as in the batch
+    one = arm.hydraulic_inverse_dynamics(q[0], qd[0], qdd[0])
+    np.testing.assert_array_equal(one["loaded_chamber"], h["loaded_chamber"][0])
+
+
+def test_loaded_chamber_by_sign_not_by_the_larger_pressure():
+    # A small force F >= 0 loads A with p_a = (F + p_r A_B)/A_A < p_r = p_b:
+    # the larger pressure is not the loaded chamber's. A light arm at rest
+    # with its cylinders pushing shows it.
+    light = hydroarm.paper.arm(m1=0.0, m2=0.0, m3=0.0, m4=0.0, m5=0.01, m6=0.0, m7=0.0)
+    h = light.hydraulic_inverse_dynamics([0, 0.2, 0.2], [0, 0, 0], [0, 0, 0])
+    lo = (h["force"] >= 0) & (h["p_a"] < h["p_b"])
+    assert lo.any(), (h["force"], h["p_a"], h["p_b"])
+    assert np.all(h["loaded_chamber"][lo] == "a")
+    np.testing.assert_array_equal(h["p_loaded"][lo], h["p_a"][lo])
+
+
 def test_inverse_dynamics_check_value_of_model_md():
     # docs/model.md §10.3: the paper's arm at rest at q = (0, 0.1, 0.1).
     h = PAPER.hydraulic_inverse_dynamics([0, 0.1, 0.1], [0, 0, 0], [0, 0, 0])
     np.testing.assert_allclose(h["p_a"], [1.0201243e6, 8.887891e5], rtol=1e-7)
     np.testing.assert_array_equal(h["p_b"], [1e5, 1e5])
+    np.testing.assert_array_equal(h["loaded_chamber"], ["a", "a"])
+    np.testing.assert_array_equal(h["p_loaded"], h["p_a"])
     np.testing.assert_array_equal(h["q_a"], [0.0, 0.0])
     assert h["pump_flow"] == 0.0 and h["pump_pressure"] == 1e5 and h["pump_power"] == 0.0
     aa, ab = areas(PAPER)

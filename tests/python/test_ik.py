@@ -79,7 +79,7 @@ def test_unreachable(arm, make_arm, target, reason):
     elif isinstance(target, str):
         target = arm.fk([float(x) for x in target[3:].split(",")])
     with pytest.raises(hydroarm.ReachError) as info:
-        hydroarm.Arm(**make_arm).ik(target)
+        hydroarm.paper.arm(**make_arm).ik(target)
     assert info.value.reason == reason
     assert "is unreachable" in str(info.value)
     np.testing.assert_allclose(info.value.target, target)

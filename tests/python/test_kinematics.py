@@ -29,7 +29,7 @@ def test_closure_and_points_against_numpy(arm, params, states):
     got = arm.points(q)
     want = ref.points(params, q)
     # the core's order: base first, then link by link, alphabetical within a frame
-    assert list(got) == list(hydroarm.POINT_NAMES) == list(arm.point_names) == ["A", "B", "C", "F", "H", "E", "G"]
+    assert list(got) == list(hydroarm.paper.POINT_NAMES) == list(arm.point_names) == ["A", "B", "C", "F", "H", "E", "G"]
     for name in got:
         assert got[name].shape == (len(q), 3)
         np.testing.assert_allclose(got[name], want[name], atol=1e-12, err_msg=name)

@@ -1,4 +1,4 @@
-"""A 10⁷-state batch holds no memory beyond its output (issue 8).
+"""A 10⁷-state batch holds no memory beyond its output.
 
 Run in a fresh interpreter so that the process's peak resident size
 (ru_maxrss, a high-water mark) starts from this test's own inputs, not from

@@ -24,7 +24,7 @@ PAPER = {
 
 def test_defaults_are_the_paper():
     assert hydroarm.Arm().params == PAPER
-    assert list(hydroarm.Arm().params) == list(hydroarm.PARAMETER_NAMES)
+    assert list(hydroarm.Arm().params) == list(hydroarm.paper.PARAMETER_NAMES)
 
 
 def test_every_name_can_be_overridden():
@@ -40,40 +40,40 @@ def test_every_name_can_be_overridden():
             new = value - 0.01
         else:
             new = value * 1.01 if value else 0.5
-        got = hydroarm.Arm(**{name: new}).params
+        got = hydroarm.paper.arm(**{name: new}).params
         assert got[name] == new, name
         assert {k: v for k, v in got.items() if k != name} == {k: v for k, v in PAPER.items() if k != name}
-    arm = hydroarm.Arm(l11=0.32, l10=0.38, l21=0.35, l23=0.25, l1=0.7, l2=0.6)
+    arm = hydroarm.paper.arm(l11=0.32, l10=0.38, l21=0.35, l23=0.25, l1=0.7, l2=0.6)
     assert arm.params["l11"] == 0.32 and arm.params["l23"] == 0.25
 
 
 def test_overrides_change_results():
-    arm = hydroarm.Arm(m3=0.0, g=9.80665)
+    arm = hydroarm.paper.arm(m3=0.0, g=9.80665)
     assert arm.params["m3"] == 0.0 and arm.params["g"] == 9.80665
     assert not np.allclose(arm.gravity(Q0), hydroarm.Arm().gravity(Q0))
-    assert hydroarm.Arm(g=9.81) == hydroarm.Arm()
+    assert hydroarm.paper.arm(g=9.81) == hydroarm.Arm()
     assert arm != hydroarm.Arm()
-    assert arm.replace(m3=20.0, g=9.81) == hydroarm.Arm()
+    assert hydroarm.paper.replace(arm, m3=20.0, g=9.81) == hydroarm.Arm()
 
 
 def test_integers_accepted():
-    assert hydroarm.Arm(m3=0, g=10).params["g"] == 10.0
+    assert hydroarm.paper.arm(m3=0, g=10).params["g"] == 10.0
 
 
 def test_flipped_mode():
-    arm = hydroarm.Arm(loop1_mode="flipped")
+    arm = hydroarm.paper.arm(loop1_mode="flipped")
     assert np.cos(arm.closure([0, 0.2, 0.2])[0]) < 0  # the boom points backwards
 
 
 def test_unknown_name():
     with pytest.raises(hydroarm.ParameterError, match=r"unknown parameter 'l111'; did you mean 'l11'\?"):
-        hydroarm.Arm(l111=0.3)
+        hydroarm.paper.arm(l111=0.3)
     with pytest.raises(hydroarm.ParameterError, match="unknown parameter 'mass'"):
-        hydroarm.Arm(mass=3.0)
+        hydroarm.paper.arm(mass=3.0)
     with pytest.raises(hydroarm.ParameterError, match="unknown parameter"):
-        hydroarm.Arm().replace(G=9.8)
+        hydroarm.paper.replace(hydroarm.Arm(), G=9.8)
     with pytest.raises(hydroarm.ParameterError, match="unknown parameter"):
-        hydroarm._native.Arm(l111=0.3)  # the native layer checks too
+        hydroarm._native.paper_arm(l111=0.3)  # the native layer checks too
 
 
 @pytest.mark.parametrize(
@@ -93,26 +93,26 @@ def test_unknown_name():
 )
 def test_bad_value(kwargs, match):
     with pytest.raises(hydroarm.ParameterError, match=match):
-        hydroarm.Arm(**kwargs)
+        hydroarm.paper.arm(**kwargs)
 
 
 def test_bad_value_attributes():
     with pytest.raises(hydroarm.ParameterError) as info:
-        hydroarm.Arm(l5=-1.0)
+        hydroarm.paper.arm(l5=-1.0)
     assert info.value.name == "l5" and info.value.value == -1.0
 
 
 @pytest.mark.parametrize("value", ["0.3", None, [0.3], True])
 def test_bad_type(value):
     with pytest.raises(TypeError, match="parameter l11 must be a real number"):
-        hydroarm.Arm(l11=value)
+        hydroarm.paper.arm(l11=value)
     with pytest.raises(TypeError, match="loop2_mode must be the string"):
-        hydroarm.Arm(loop2_mode=1)
+        hydroarm.paper.arm(loop2_mode=1)
 
 
 @pytest.mark.parametrize("ext", ["toml", "json", "TOML"])
 def test_file_round_trip(tmp_path, ext):
-    arm = hydroarm.Arm(m3=0.0, l11=0.32, l10=0.38, loop2_mode="flipped")
+    arm = hydroarm.paper.arm(m3=0.0, l11=0.32, l10=0.38, loop2_mode="flipped")
     path = tmp_path / f"arm.{ext}"
     arm.to_file(path)
     assert hydroarm.Arm.from_file(path) == arm
@@ -120,7 +120,7 @@ def test_file_round_trip(tmp_path, ext):
 
 
 def test_text_round_trip():
-    arm = hydroarm.Arm(m7=3.5)
+    arm = hydroarm.paper.arm(m7=3.5)
     assert hydroarm.Arm.from_toml(arm.to_toml()) == arm
     assert hydroarm.Arm.from_json(arm.to_json()) == arm
     assert hydroarm.Arm.from_json(arm.to_json()).params == arm.params
@@ -135,14 +135,14 @@ def test_text_round_trip():
 def test_flat_parameter_text():
     # Flat parameter text (no `links`) is still read, and keeps its params.
     arm = hydroarm.Arm.from_toml("m7 = 3.5")
-    assert arm == hydroarm.Arm(m7=3.5) and arm.params == hydroarm.Arm(m7=3.5).params
+    assert arm == hydroarm.paper.arm(m7=3.5) and arm.params == hydroarm.paper.arm(m7=3.5).params
     assert hydroarm.Arm.from_json('{"m7": 3.5}').params["m7"] == 3.5
 
 
 def test_saved_file_keeps_the_flat_parameters(tmp_path):
     # An arm of flat parameters is saved as a flat file (params kept); as a
     # description on request (an equal arm, without flat parameters).
-    arm = hydroarm.Arm(m3=0.0)
+    arm = hydroarm.paper.arm(m3=0.0)
     flat, desc = tmp_path / "flat.toml", tmp_path / "desc.toml"
     arm.to_file(flat)
     arm.to_file(desc, as_description=True)
@@ -155,7 +155,7 @@ def test_saved_file_keeps_the_flat_parameters(tmp_path):
 def test_partial_file_takes_paper_values(tmp_path):
     path = tmp_path / "arm.toml"
     path.write_text("m3 = 0.0\ng = 9.80665\n")
-    assert hydroarm.Arm.from_file(path) == hydroarm.Arm(m3=0.0, g=9.80665)
+    assert hydroarm.Arm.from_file(path) == hydroarm.paper.arm(m3=0.0, g=9.80665)
 
 
 @pytest.mark.parametrize(
@@ -195,12 +195,13 @@ def test_save_with_unknown_extension(tmp_path):
 
 
 def test_repr_pickle_hash():
-    arm = hydroarm.Arm(m3=0.0)
-    assert repr(arm) == "hydroarm.Arm(m3=0.0)"
-    assert repr(hydroarm.Arm()) == "hydroarm.Arm()"
+    arm = hydroarm.paper.arm(m3=0.0)
+    # the summary names the flat parameters that differ from the paper's
+    assert arm.summary().endswith("the paper's flat parameters: hydroarm.paper.arm(m3=0.0)")
+    assert hydroarm.Arm().summary().endswith("the paper's flat parameters: hydroarm.paper.arm()")
     assert pickle.loads(pickle.dumps(arm)) == arm
-    assert hash(arm) == hash(hydroarm.Arm(m3=0.0))
-    assert len({arm, hydroarm.Arm(m3=0.0), hydroarm.Arm()}) == 2
+    assert hash(arm) == hash(hydroarm.paper.arm(m3=0.0))
+    assert len({arm, hydroarm.paper.arm(m3=0.0), hydroarm.Arm()}) == 2
 
 
 def test_params_is_a_copy():

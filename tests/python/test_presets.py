@@ -55,7 +55,7 @@ def test_paper_preset_is_the_default_arm():
     a = hydroarm.Arm.preset("my-hoan-2019")
     assert a == hydroarm.Arm()
     assert a.params == hydroarm.Arm().params
-    assert repr(a) == "hydroarm.Arm()"
+    assert repr(a) == repr(hydroarm.Arm()) and a.summary().endswith("hydroarm.paper.arm()")
     # its stroke range reaches past loop 1's domain: validation warns
     assert len(a.warnings) == 1 and a.warnings[0].startswith("links[0].cylinder.stroke: ")
     assert preset("compact-excavator").warnings == [] and preset("patu-655-crane").params is None
@@ -123,7 +123,7 @@ def test_pickle_and_copy(name):
         q, qd, qdd = arm_states(a, 3)
         np.testing.assert_array_equal(b.inverse_dynamics(q, qd, qdd), a.inverse_dynamics(q, qd, qdd))
     # flat parameters survive a pickle
-    flat = hydroarm.Arm(m3=0.0, loop2_mode="flipped")
+    flat = hydroarm.paper.arm(m3=0.0, loop2_mode="flipped")
     back = pickle.loads(pickle.dumps(flat))
     assert back == flat and back.params == flat.params
 
@@ -133,19 +133,36 @@ def test_equality_and_hash():
     assert exc != crane and exc != hydroarm.Arm() and exc != "compact-excavator"
     assert len({exc, hydroarm.Arm.preset("compact-excavator"), crane, hydroarm.Arm()}) == 3
     # an arm of flat parameters equals the arm of its description
-    paper = hydroarm.Arm(m3=0.0)
+    paper = hydroarm.paper.arm(m3=0.0)
     desc = hydroarm.Arm.from_dict(paper.description)
     assert desc == paper and desc.params is None and hash(desc) == hash(paper)
-    assert repr(exc) == "<hydroarm.Arm 'compact-excavator': n = 4 (slew, boom_cylinder, stick_cylinder, bucket_cylinder)>"
+    assert repr(exc) == (
+        "<hydroarm.Arm 'compact-excavator': n = 4 (slew [rad], boom_cylinder [m], stick_cylinder [m], "
+        f"bucket_cylinder [m]), tool {exc.tool_name}, hydraulics>"
+    )
+
+
+def test_summary_shows_coordinates_limits_tool_and_hydraulics():
+    exc = preset("compact-excavator")
+    lines = exc.summary().splitlines()
+    assert lines[0] == f"hydroarm.Arm 'compact-excavator': n = 4, 3 links, tool point {exc.tool_name!r}"
+    for line, name, unit, (lo, hi) in zip(lines[1:5], exc.coordinate_names, ("rad", "m", "m", "m"), exc.coordinate_limits):
+        assert line.split() == [name, f"[{lo:.6g},", f"{hi:.6g}]", unit]
+    relief = ", ".join(f"{c} {p * 1e-6:.4g} MPa" for c, p in zip(exc.cylinder_names, exc.relief_pressures))
+    assert lines[5] == f"  hydraulics: yes (relief: {relief})" and len(lines) == 6
+    from test_hydraulics import without_hydraulics
+
+    bare = without_hydraulics(exc)
+    assert bare.summary().splitlines()[-1] == "  hydraulics: no" and repr(bare).endswith(", no hydraulics>")
 
 
 def test_params_only_for_flat_arms():
     exc = preset("compact-excavator")
     assert exc.params is None
     with pytest.raises(hydroarm.ParameterError, match="flat parameters"):
-        exc.replace(m3=0.0)
+        hydroarm.paper.replace(exc, m3=0.0)
     with pytest.raises(hydroarm.ParameterError, match="not the paper's flat parameters"):
-        exc._native.params_json()
+        hydroarm._native.paper_params_json(exc._native)
     # a description's text, whatever as_description says
     assert exc.to_json() == exc.to_json(as_description=True)
     assert hydroarm.Arm().with_payload(10.0).params is None
@@ -193,8 +210,8 @@ def test_numpy_values_in_a_description():
 
 
 def test_flat_parameter_dict_is_accepted():
-    assert hydroarm.Arm.from_dict({"m3": 0.0}) == hydroarm.Arm(m3=0.0)
-    assert hydroarm.Arm.from_dict({"m3": 0.0}).params == hydroarm.Arm(m3=0.0).params
+    assert hydroarm.Arm.from_dict({"m3": 0.0}) == hydroarm.paper.arm(m3=0.0)
+    assert hydroarm.Arm.from_dict({"m3": 0.0}).params == hydroarm.paper.arm(m3=0.0).params
 
 
 def test_fixed_base_arm_from_a_description():

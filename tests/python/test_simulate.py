@@ -185,7 +185,7 @@ def test_bad_initial_state():
 def test_unknown_limit_name_in_crossings(paper_run):
     with pytest.raises(hydroarm.OptionError):
         paper_run.crossings("d5_min")
-    assert set(hydroarm.STROKE_LIMITS) < set(hydroarm.LIMIT_NAMES)
+    assert set(hydroarm.paper.STROKE_LIMITS) < set(hydroarm.paper.LIMIT_NAMES)
 
 
 def test_simulations_in_threads_match_serial(paper_run):

@@ -33,7 +33,7 @@ def test_threads_calling_batches_at_once_match_serial(arm):
 def test_threads_sharing_one_arm_and_one_input(arm):
     q, qd, qdd = random_states(5000, seed=9)
     want = arm.inverse_dynamics(q, qd, qdd)
-    other = hydroarm.Arm(m3=0.0)
+    other = hydroarm.paper.arm(m3=0.0)
     want_other = other.inverse_dynamics(q, qd, qdd)
     exc = preset("compact-excavator")
     xq, xqd, xqdd = arm_states(exc, 5000, seed=9)

@@ -3,17 +3,14 @@
 //! are the arm's own: n for states, nz for dependent coordinates, and so
 //! on; every number comes from the core.
 
-use crate::batch::{self, Input};
+use crate::batch::{self, Batch, Input, OnError};
 use crate::errors::{to_pyerr, to_pyerr_at, InputError};
-use crate::params;
 use hydroarm::description::Inertia;
 use hydroarm::{Arm, Coords, IkSolutions, Payload, Vector3};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-
-type Array<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
 
 /// Native arm (use `hydroarm.Arm`, which wraps it).
 #[pyclass(name = "Arm", module = "hydroarm._native", frozen)]
@@ -38,8 +35,14 @@ impl PyArm {
         PyArm { arm, n, nz, ntri, npts, npins }
     }
 
-    fn build(py: Python<'_>, r: hydroarm::Result<Arm>) -> PyResult<Self> {
+    /// The native arm of what the core built, or its error.
+    pub(crate) fn build(py: Python<'_>, r: hydroarm::Result<Arm>) -> PyResult<Self> {
         r.map(Self::wrap).map_err(|e| to_pyerr(py, e))
+    }
+
+    /// The core's arm.
+    pub(crate) fn core(&self) -> &Arm {
+        &self.arm
     }
 
     /// One argument of width n.
@@ -47,32 +50,80 @@ impl PyArm {
         Input::new(obj, name, self.n)
     }
 
-    /// The flat parameters, or a ParameterError for an arm of a description.
-    fn flat(&self) -> PyResult<&hydroarm::Params> {
-        self.arm.params().ok_or_else(|| {
-            crate::errors::ParameterError::new_err(format!(
-                "arm {:?} is a description, not the paper's flat parameters",
-                self.arm.description().name
-            ))
-        })
+    /// The batched call of every per-state method whose arguments are
+    /// states (width n each, named by `args`): `f(arm, rows, out)` fills
+    /// one state's `tail`-shaped result from its rows of the arguments.
+    /// Shapes, the GIL, threads and the `errors` keyword are `batch::run`'s.
+    fn each<'py, const A: usize>(
+        &self,
+        py: Python<'py>,
+        what: &'static str,
+        args: [(&Bound<'py, PyAny>, &'static str); A],
+        tail: &[usize],
+        errors: Option<&str>,
+        f: impl Fn(&Arm, [&[f64]; A], &mut [f64]) -> hydroarm::Result<()> + Sync,
+    ) -> Batch<'py> {
+        let on_error = OnError::parse(errors)?;
+        let inputs = args.iter().map(|(obj, name)| self.states(obj, name)).collect::<PyResult<Vec<_>>>()?;
+        let refs: Vec<&Input<'py>> = inputs.iter().collect();
+        let arm = &self.arm;
+        batch::run(py, what, &refs, tail, on_error, |v, i, out| f(arm, std::array::from_fn(|j| v[j].row(i)), out))
     }
 
-    /// Whether q is the paper's (theta1, d4, d7), which the paper's force
-    /// profile is stated in.
-    fn has_paper_coordinates(&self) -> bool {
-        self.arm.coordinate_names() == ["theta1", "d4", "d7"]
+    /// As [`Self::each`], for the methods of a target (width 3), a pitch
+    /// (width 1, optional) and a state `q_prev` (optional): `f(arm, target,
+    /// pitch, q_prev row (empty without), out)`.
+    #[allow(clippy::too_many_arguments)]
+    fn each_target<'py>(
+        &self,
+        py: Python<'py>,
+        what: &'static str,
+        target: &Bound<'py, PyAny>,
+        pitch: Option<&Bound<'py, PyAny>>,
+        near: Option<&Bound<'py, PyAny>>,
+        tail: &[usize],
+        errors: Option<&str>,
+        f: impl Fn(&Arm, Vector3, Option<f64>, &[f64], &mut [f64]) -> hydroarm::Result<()> + Sync,
+    ) -> Batch<'py> {
+        let on_error = OnError::parse(errors)?;
+        let target = Input::new(target, "target", 3)?;
+        let near = near.map(|q| self.states(q, "q_prev")).transpose()?;
+        let pitch = pitch.map(|p| Input::new(p, "pitch", 1)).transpose()?;
+        let mut inputs = vec![&target];
+        inputs.extend(near.as_ref());
+        inputs.extend(pitch.as_ref());
+        let (has_near, has_pitch) = (near.is_some(), pitch.is_some());
+        let arm = &self.arm;
+        batch::run(py, what, &inputs, tail, on_error, |v, i, out| {
+            let q_prev: &[f64] = if has_near { v[1].row(i) } else { &[] };
+            let p = has_pitch.then(|| v[inputs_len(has_near)].scalar(i));
+            f(arm, v[0].vec3(i), p, q_prev, out)
+        })
     }
+}
+
+/// Index of the pitch among a target call's inputs: after the target and
+/// `q_prev` (where given).
+fn inputs_len(has_near: bool) -> usize {
+    if has_near { 2 } else { 1 }
+}
+
+/// Copies one state's result into its slot.
+fn put(out: &mut [f64], value: &[f64]) -> hydroarm::Result<()> {
+    out.copy_from_slice(value);
+    Ok(())
+}
+
+/// Copies rows of 3 (points, forces) into one state's slot.
+fn put_rows<'a>(out: &mut [f64], rows: impl Iterator<Item = &'a [f64]>) -> hydroarm::Result<()> {
+    for (slot, r) in out.chunks_exact_mut(3).zip(rows) {
+        slot.copy_from_slice(r);
+    }
+    Ok(())
 }
 
 #[pymethods]
 impl PyArm {
-    /// The paper's arm with flat parameters overridden by name.
-    #[new]
-    #[pyo3(signature = (**overrides))]
-    fn new(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Self::build(py, Arm::new(params::with_overrides(overrides)?))
-    }
-
     /// A preset by name.
     #[staticmethod]
     fn preset(py: Python<'_>, name: &str) -> PyResult<Self> {
@@ -127,33 +178,6 @@ impl PyArm {
     /// The description as JSON text.
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
         self.arm.description().to_json_string().map_err(|e| to_pyerr(py, e))
-    }
-
-    /// Saves the flat parameters to a `.toml` or `.json` file; an error for
-    /// an arm not built from them.
-    fn save_params(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        self.flat()?.save(&path).map_err(|e| to_pyerr(py, e))
-    }
-
-    /// The flat parameters as TOML text.
-    fn params_toml(&self, py: Python<'_>) -> PyResult<String> {
-        self.flat()?.to_toml_string().map_err(|e| to_pyerr(py, e))
-    }
-
-    /// The flat parameters as JSON text.
-    fn params_json(&self, py: Python<'_>) -> PyResult<String> {
-        self.flat()?.to_json_string().map_err(|e| to_pyerr(py, e))
-    }
-
-    /// The flat parameters as a dict, or None for an arm not built from them.
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.arm.params().map(|p| params::to_dict(py, p)).transpose()
-    }
-
-    /// Every flat parameter name.
-    #[staticmethod]
-    fn param_names() -> Vec<&'static str> {
-        params::names()
     }
 
     /// The description's name.
@@ -245,238 +269,149 @@ impl PyArm {
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PyArm>().is_ok_and(|o| {
             let (a, b) = (&self.arm, &o.get().arm);
-            a.description() == b.description()
-                && match (a.params(), b.params()) {
-                    (Some(p), Some(q)) => p == q,
-                    _ => true,
-                }
+            a.description() == b.description() && crate::paper::same_params(a, b)
         })
     }
 
     // ---- kinematics -------------------------------------------------
+    // Each per-state method: one state (n,) or a batch (N, n) per argument;
+    // `errors` "raise" (default) or "nan" (then (result, codes)).
 
     /// z: (nz,) or (N, nz).
-    fn closure<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "closure", &[&q], &[self.nz], |v, i, out| {
-            out.copy_from_slice(&arm.closure(v[0].row(i))?.z);
-            Ok(())
-        })
+    #[pyo3(signature = (q, errors=None))]
+    fn closure<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "closure", [(q, "q")], &[self.nz], errors, |a, [q], out| put(out, &a.closure(q)?.z))
     }
 
     /// Transmission angles μ: (ntri,) or (N, ntri).
-    fn transmission_angles<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "transmission_angles", &[&q], &[self.ntri], |v, i, out| {
-            out.copy_from_slice(&arm.closure(v[0].row(i))?.mu);
-            Ok(())
-        })
+    #[pyo3(signature = (q, errors=None))]
+    fn transmission_angles<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "transmission_angles", [(q, "q")], &[self.ntri], errors, |a, [q], out| put(out, &a.closure(q)?.mu))
     }
 
     /// Tool point E: (3,) or (N, 3).
-    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "fk", &[&q], &[3], |v, i, out| {
-            out.copy_from_slice(arm.ee_position(v[0].row(i))?.as_slice());
-            Ok(())
-        })
+    #[pyo3(signature = (q, errors=None))]
+    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "fk", [(q, "q")], &[3], errors, |a, [q], out| put(out, a.ee_position(q)?.as_slice()))
     }
 
     /// Tool pitch: () or (N,).
-    fn tool_pitch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "tool_pitch", &[&q], &[], |v, i, out| {
-            out[0] = arm.tool_pitch(v[0].row(i))?;
-            Ok(())
-        })
+    #[pyo3(signature = (q, errors=None))]
+    fn tool_pitch<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "tool_pitch", [(q, "q")], &[], errors, |a, [q], out| put(out, &[a.tool_pitch(q)?]))
     }
 
     /// Tool pose H0E: (4, 4) or (N, 4, 4).
-    fn pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "pose", &[&q], &[4, 4], |v, i, out| {
-            let h = arm.pose(v[0].row(i))?;
-            for r in 0..4 {
-                for c in 0..4 {
-                    out[4 * r + c] = h[(r, c)];
-                }
-            }
-            Ok(())
+    #[pyo3(signature = (q, errors=None))]
+    fn pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "pose", [(q, "q")], &[4, 4], errors, |a, [q], out| {
+            // nalgebra is column-major; the result is row-major.
+            put(out, a.pose(q)?.transpose().as_slice())
         })
     }
 
     /// Every named point: (npts, 3) or (N, npts, 3).
-    fn points<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "points", &[&q], &[self.npts, 3], |v, i, out| {
-            let pts = arm.points(v[0].row(i))?;
-            for (slot, p) in out.chunks_exact_mut(3).zip(pts.iter()) {
-                slot.copy_from_slice(p.as_slice());
-            }
-            Ok(())
+    #[pyo3(signature = (q, errors=None))]
+    fn points<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "points", [(q, "q")], &[self.npts, 3], errors, |a, [q], out| {
+            put_rows(out, a.points(q)?.iter().map(|p| p.as_slice()))
         })
     }
 
     /// Jacobian ∂E/∂q: (3, n) or (N, 3, n).
-    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "jacobian", &[&q], &[3, self.n], |v, i, out| {
-            arm.ee_jacobian(v[0].row(i))?.write_row_major(out);
+    #[pyo3(signature = (q, errors=None))]
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "jacobian", [(q, "q")], &[3, self.n], errors, |a, [q], out| {
+            a.ee_jacobian(q)?.write_row_major(out);
             Ok(())
         })
     }
 
     /// J̇ along q̇: (3, n) or (N, 3, n).
-    fn jacobian_dot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
-        let (q, qd) = (self.states(q, "q")?, self.states(qd, "qd")?);
-        let arm = &self.arm;
-        batch::run(py, "jacobian_dot", &[&q, &qd], &[3, self.n], |v, i, out| {
-            arm.ee_jacobian_dot(v[0].row(i), v[1].row(i))?.write_row_major(out);
+    #[pyo3(signature = (q, qd, errors=None))]
+    fn jacobian_dot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "jacobian_dot", [(q, "q"), (qd, "qd")], &[3, self.n], errors, |a, [q, qd], out| {
+            a.ee_jacobian_dot(q, qd)?.write_row_major(out);
             Ok(())
         })
     }
 
     /// Ė = J q̇: (3,) or (N, 3).
-    fn ee_velocity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
-        let (q, qd) = (self.states(q, "q")?, self.states(qd, "qd")?);
-        let arm = &self.arm;
-        batch::run(py, "ee_velocity", &[&q, &qd], &[3], |v, i, out| {
-            out.copy_from_slice(arm.ee_velocity(v[0].row(i), v[1].row(i))?.as_slice());
-            Ok(())
-        })
+    #[pyo3(signature = (q, qd, errors=None))]
+    fn ee_velocity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "ee_velocity", [(q, "q"), (qd, "qd")], &[3], errors, |a, [q, qd], out| put(out, a.ee_velocity(q, qd)?.as_slice()))
     }
 
     /// Ë = J q̈ + J̇ q̇: (3,) or (N, 3).
-    fn ee_acceleration<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> Array<'py> {
-        let (q, qd, qdd) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?);
-        let arm = &self.arm;
-        batch::run(py, "ee_acceleration", &[&q, &qd, &qdd], &[3], |v, i, out| {
-            out.copy_from_slice(arm.ee_acceleration(v[0].row(i), v[1].row(i), v[2].row(i))?.as_slice());
-            Ok(())
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn ee_acceleration<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "ee_acceleration", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[3], errors, |a, [q, qd, qdd], out| {
+            put(out, a.ee_acceleration(q, qd, qdd)?.as_slice())
         })
     }
 
     // ---- dynamics ---------------------------------------------------
 
     /// τq for the motion (q, q̇, q̈): (n,) or (N, n).
-    fn inverse_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> Array<'py> {
-        let (q, qd, qdd) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?);
-        let arm = &self.arm;
-        batch::run(py, "inverse_dynamics", &[&q, &qd, &qdd], &[self.n], |v, i, out| {
-            out.copy_from_slice(&arm.inverse_dynamics(v[0].row(i), v[1].row(i), v[2].row(i))?);
-            Ok(())
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn inverse_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "inverse_dynamics", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, |a, [q, qd, qdd], out| {
+            put(out, &a.inverse_dynamics(q, qd, qdd)?)
         })
     }
 
     /// q̈ from (q, q̇) and τq: (n,) or (N, n).
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-    ) -> Array<'py> {
-        let (q, qd, tau) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(tau, "tau")?);
-        let arm = &self.arm;
-        batch::run(py, "forward_dynamics", &[&q, &qd, &tau], &[self.n], |v, i, out| {
-            out.copy_from_slice(&arm.forward_dynamics(v[0].row(i), v[1].row(i), v[2].row(i))?);
-            Ok(())
+    #[pyo3(signature = (q, qd, tau, errors=None))]
+    fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "forward_dynamics", [(q, "q"), (qd, "qd"), (tau, "tau")], &[self.n], errors, |a, [q, qd, tau], out| {
+            put(out, &a.forward_dynamics(q, qd, tau)?)
         })
     }
 
     /// Loop-closure multipliers λ: (nz,) or (N, nz).
-    fn constraint_forces<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> Array<'py> {
-        let (q, qd, qdd) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?);
-        let arm = &self.arm;
-        batch::run(py, "constraint_forces", &[&q, &qd, &qdd], &[self.nz], |v, i, out| {
-            out.copy_from_slice(&arm.constraint_forces(v[0].row(i), v[1].row(i), v[2].row(i))?);
-            Ok(())
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn constraint_forces<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "constraint_forces", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.nz], errors, |a, [q, qd, qdd], out| {
+            put(out, &a.constraint_forces(q, qd, qdd)?)
         })
     }
 
     /// Forces at the pins (rows, `pin_names` order), world axes: (npins, 3)
     /// or (N, npins, 3).
-    fn pin_forces<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> Array<'py> {
-        let (q, qd, qdd) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?);
-        let arm = &self.arm;
-        batch::run(py, "pin_forces", &[&q, &qd, &qdd], &[self.npins, 3], |v, i, out| {
-            let f = arm.pin_forces(v[0].row(i), v[1].row(i), v[2].row(i))?;
-            for (slot, (_, force)) in out.chunks_exact_mut(3).zip(f.iter()) {
-                slot.copy_from_slice(force.as_slice());
-            }
-            Ok(())
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn pin_forces<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "pin_forces", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.npins, 3], errors, |a, [q, qd, qdd], out| {
+            put_rows(out, a.pin_forces(q, qd, qdd)?.iter().map(|(_, f)| f.as_slice()))
         })
     }
 
     /// Projected mass matrix M̄: (n, n) or (N, n, n).
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "mass_matrix", &[&q], &[self.n, self.n], |v, i, out| {
-            arm.mass_matrix(v[0].row(i))?.write_row_major(out);
+    #[pyo3(signature = (q, errors=None))]
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "mass_matrix", [(q, "q")], &[self.n, self.n], errors, |a, [q], out| {
+            a.mass_matrix(q)?.write_row_major(out);
             Ok(())
         })
     }
 
     /// Velocity terms C̄ q̇: (n,) or (N, n).
-    fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
-        let (q, qd) = (self.states(q, "q")?, self.states(qd, "qd")?);
-        let arm = &self.arm;
-        batch::run(py, "coriolis", &[&q, &qd], &[self.n], |v, i, out| {
-            out.copy_from_slice(&arm.coriolis(v[0].row(i), v[1].row(i))?);
-            Ok(())
-        })
+    #[pyo3(signature = (q, qd, errors=None))]
+    fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "coriolis", [(q, "q"), (qd, "qd")], &[self.n], errors, |a, [q, qd], out| put(out, &a.coriolis(q, qd)?))
     }
 
     /// Gravity terms Ḡ: (n,) or (N, n).
-    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> Array<'py> {
-        let q = self.states(q, "q")?;
-        let arm = &self.arm;
-        batch::run(py, "gravity", &[&q], &[self.n], |v, i, out| {
-            out.copy_from_slice(&arm.gravity(v[0].row(i))?);
-            Ok(())
-        })
+    #[pyo3(signature = (q, errors=None))]
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "gravity", [(q, "q")], &[self.n], errors, |a, [q], out| put(out, &a.gravity(q)?))
     }
 
     /// (kinetic, potential, total) energy, J: (3,) or (N, 3).
-    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> Array<'py> {
-        let (q, qd) = (self.states(q, "q")?, self.states(qd, "qd")?);
-        let arm = &self.arm;
-        batch::run(py, "energy", &[&q, &qd], &[3], |v, i, out| {
-            let e = arm.energy(v[0].row(i), v[1].row(i))?;
-            out.copy_from_slice(&[e.kinetic, e.potential, e.total]);
-            Ok(())
+    #[pyo3(signature = (q, qd, errors=None))]
+    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "energy", [(q, "q"), (qd, "qd")], &[3], errors, |a, [q, qd], out| {
+            let e = a.energy(q, qd)?;
+            put(out, &[e.kinetic, e.potential, e.total])
         })
     }
 
@@ -484,18 +419,14 @@ impl PyArm {
 
     /// All IK solutions of the target E (and pitch), packed: (1 + 16 n,)
     /// or (N, 1 + 16 n) = [k, then k rows of q, zero-padded to 16 rows].
-    #[pyo3(signature = (target, pitch=None))]
-    fn ik<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>, pitch: Option<&Bound<'py, PyAny>>) -> Array<'py> {
-        let target = Input::new(target, "target", 3)?;
-        let pitch = pitch.map(|p| Input::new(p, "pitch", 1)).transpose()?;
-        let arm = &self.arm;
+    #[pyo3(signature = (target, pitch=None, errors=None))]
+    fn ik<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>, pitch: Option<&Bound<'py, PyAny>>, errors: Option<&str>) -> Batch<'py> {
         let n = self.n;
-        let mut inputs = vec![&target];
-        inputs.extend(pitch.as_ref());
-        let has_pitch = pitch.is_some();
-        batch::run(py, "ik", &inputs, &[1 + n * IkSolutions::CAPACITY], |v, i, out| {
-            let t = v[0].vec3(i);
-            let sols = if has_pitch { arm.ik_with_pitch(&t, v[1].scalar(i))? } else { arm.ik(&t)? };
+        self.each_target(py, "ik", target, pitch, None, &[1 + n * IkSolutions::CAPACITY], errors, |a, t, p, _, out| {
+            let sols = match p {
+                Some(p) => a.ik_with_pitch(&t, p)?,
+                None => a.ik(&t)?,
+            };
             out[0] = sols.len() as f64;
             for (slot, s) in out[1..].chunks_exact_mut(n).zip(sols.iter()) {
                 slot.copy_from_slice(&s.q);
@@ -505,24 +436,17 @@ impl PyArm {
     }
 
     /// The IK solution for E (and pitch) nearest `q_prev`: (n,) or (N, n).
-    #[pyo3(signature = (target, q_prev, pitch=None))]
+    #[pyo3(signature = (target, q_prev, pitch=None, errors=None))]
     fn ik_near<'py>(
         &self,
         py: Python<'py>,
         target: &Bound<'py, PyAny>,
         q_prev: &Bound<'py, PyAny>,
         pitch: Option<&Bound<'py, PyAny>>,
-    ) -> Array<'py> {
-        let (target, near) = (Input::new(target, "target", 3)?, self.states(q_prev, "q_prev")?);
-        let pitch = pitch.map(|p| Input::new(p, "pitch", 1)).transpose()?;
-        let mut inputs = vec![&target, &near];
-        inputs.extend(pitch.as_ref());
-        let has_pitch = pitch.is_some();
-        let arm = &self.arm;
-        batch::run(py, "ik_near", &inputs, &[self.n], |v, i, out| {
-            let p = has_pitch.then(|| v[2].scalar(i));
-            out.copy_from_slice(&arm.ik_near(&v[0].vec3(i), p, v[1].row(i))?.q);
-            Ok(())
+        errors: Option<&str>,
+    ) -> Batch<'py> {
+        self.each_target(py, "ik_near", target, pitch, Some(q_prev), &[self.n], errors, |a, t, p, near, out| {
+            put(out, &a.ik_near(&t, p, near)?.q)
         })
     }
 
@@ -563,10 +487,9 @@ impl PyArm {
     // ---- simulation -------------------------------------------------
 
     /// Simulates from (q0, q̇0) over t_span under `tau`; returns a dict.
-    #[pyo3(signature = (q0, qd0, t_span, tau, *, rtol, atol, t_eval=None, terminal=Vec::new(),
-                        max_step=f64::INFINITY, min_step=0.0, first_step=None, max_steps=100_000, fixed_step=None,
-                        end_stops=true, method="RK45"))]
-    #[allow(clippy::too_many_arguments)]
+    /// `options`: the keyword options (`options::sim_options`), each None
+    /// or absent for the core's default.
+    #[pyo3(signature = (q0, qd0, t_span, tau, **options))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -574,33 +497,10 @@ impl PyArm {
         qd0: &Bound<'py, PyAny>,
         t_span: (f64, f64),
         tau: &Bound<'py, PyAny>,
-        rtol: f64,
-        atol: Vec<f64>,
-        t_eval: Option<Vec<f64>>,
-        terminal: Vec<String>,
-        max_step: f64,
-        min_step: f64,
-        first_step: Option<f64>,
-        max_steps: usize,
-        fixed_step: Option<f64>,
-        end_stops: bool,
-        method: &str,
+        options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (q0, qd0) = (Input::single(q0, "q0", self.n)?, Input::single(qd0, "qd0", self.n)?);
-        let options = crate::simulate::RunOptions {
-            method: crate::hydraulics::method(method)?,
-            rtol,
-            atol,
-            t_eval,
-            terminal,
-            max_step,
-            min_step,
-            first_step,
-            max_steps,
-            fixed_step,
-            end_stops,
-        };
-        crate::simulate::run(py, &self.arm, self.has_paper_coordinates(), &q0, &qd0, t_span, tau, options)
+        crate::simulate::run(py, &self.arm, &q0, &qd0, t_span, tau, options)
     }
 
     // ---- hydraulics --------------------------------------------------
@@ -626,12 +526,10 @@ impl PyArm {
         crate::hydraulics::relief_pressures(&self.arm)
     }
 
-    /// Hydraulic inverse dynamics, packed: (1 + 9K + 4,) or (N, 1 + 9K + 4)
-    /// = [slew_torque, rigid, friction, force, p_a, p_b, q_a, q_b, power,
-    /// over_relief (0/1), each K; total_power, pump_flow, pump_pressure,
-    /// pump_power]. `raise_on_relief`: a state over relief raises
-    /// ReliefError.
-    #[pyo3(signature = (q, qd, qdd, raise_on_relief=false))]
+    /// Hydraulic inverse dynamics, packed per `hydraulics::hid_width`:
+    /// (1 + 11K + 4,) or (N, 1 + 11K + 4). `raise_on_relief`: a state over
+    /// relief fails with ReliefError.
+    #[pyo3(signature = (q, qd, qdd, raise_on_relief=false, errors=None))]
     fn hydraulic_inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -639,9 +537,11 @@ impl PyArm {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
         raise_on_relief: bool,
-    ) -> Array<'py> {
+        errors: Option<&str>,
+    ) -> Batch<'py> {
+        let on_error = OnError::parse(errors)?;
         let (q, qd, qdd) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?);
-        crate::hydraulics::inverse_dynamics(py, &self.arm, &q, &qd, &qdd, raise_on_relief)
+        crate::hydraulics::inverse_dynamics(py, &self.arm, &q, &qd, &qdd, raise_on_relief, on_error)
     }
 
     /// The packed valve-driven state (len,) from q, q̇ (n,), p_a, p_b (K,)
@@ -665,7 +565,7 @@ impl PyArm {
 
     /// dy/dt of the valve-driven model: y (len,) or (N, len), spool (K,) or
     /// (N, K), slew_torque (1,) or (N, 1); returns (len,) or (N, len).
-    #[pyo3(signature = (y, spool, slew_torque, end_stops=true))]
+    #[pyo3(signature = (y, spool, slew_torque, end_stops=true, errors=None))]
     fn hydraulic_rhs<'py>(
         &self,
         py: Python<'py>,
@@ -673,16 +573,17 @@ impl PyArm {
         spool: &Bound<'py, PyAny>,
         slew_torque: &Bound<'py, PyAny>,
         end_stops: bool,
-    ) -> Array<'py> {
-        crate::hydraulics::rhs(py, &self.arm, y, spool, slew_torque, end_stops)
+        errors: Option<&str>,
+    ) -> Batch<'py> {
+        crate::hydraulics::rhs(py, &self.arm, y, spool, slew_torque, end_stops, OnError::parse(errors)?)
     }
 
     /// Simulates the valve-driven arm from (q0, q̇0) and the chamber
     /// pressures p0 (default: the meter-in holding pressures at q0) over
-    /// t_span; returns a dict.
-    #[pyo3(signature = (q0, qd0, t_span, valves, p0=None, tau=None, *, rtol, atol_q, atol_p, atol_e,
-                        max_step=f64::INFINITY, max_steps=1_000_000, t_eval=None, end_stops=true,
-                        terminal=Vec::new(), method="RK45"))]
+    /// t_span; returns a dict. `options`: the keyword options
+    /// (`options::valve_sim_options`), each None or absent for the core's
+    /// default.
+    #[pyo3(signature = (q0, qd0, t_span, valves, p0=None, tau=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn simulate_valves<'py>(
         &self,
@@ -693,43 +594,22 @@ impl PyArm {
         valves: &Bound<'py, PyAny>,
         p0: Option<(Vec<f64>, Vec<f64>, Option<f64>)>,
         tau: Option<&Bound<'py, PyAny>>,
-        rtol: f64,
-        atol_q: f64,
-        atol_p: f64,
-        atol_e: f64,
-        max_step: f64,
-        max_steps: usize,
-        t_eval: Option<Vec<f64>>,
-        end_stops: bool,
-        terminal: Vec<String>,
-        method: &str,
+        options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (q0, qd0) = (Input::single(q0, "q0", self.n)?, Input::single(qd0, "qd0", self.n)?);
-        let options = crate::hydraulics::ValveRunOptions {
-            rtol,
-            atol_q,
-            atol_p,
-            atol_e,
-            max_step,
-            max_steps,
-            t_eval,
-            end_stops,
-            terminal,
-            method: method.to_string(),
-        };
         crate::hydraulics::simulate(py, &self.arm, &q0, &qd0, t_span, valves, p0, tau, options)
     }
 
     /// Names of the integrators of `simulate` and `simulate_valves`.
     #[staticmethod]
     fn methods() -> Vec<&'static str> {
-        crate::hydraulics::METHODS.iter().map(|(n, _)| *n).collect()
+        crate::options::METHODS.iter().map(|(n, _)| *n).collect()
     }
 
     /// Names of the built-in force profiles of `simulate`.
     #[staticmethod]
     fn force_profiles() -> Vec<&'static str> {
-        crate::simulate::PROFILES.to_vec()
+        crate::simulate::profiles()
     }
 }
 

@@ -4,18 +4,62 @@
 //! Each argument is a float64 array of shape `(w,)` (one state) or `(N, w)`
 //! (a batch); w is the arm's n for states, 3 for targets, 1 for times and
 //! pitches. A `(w,)` argument next to batched ones is used for every row.
-//! The result has shape `tail` for one state, `(N, *tail)` for a batch. A
-//! failing state stops the batch with the error of the lowest failing index,
+//! The result has shape `tail` for one state, `(N, *tail)` for a batch.
+//!
+//! What a failing state does is the caller's choice ([`OnError`]): with
+//! `Raise` it stops the batch with the error of the lowest failing index,
 //! whatever the thread split, so a batch fails exactly as the loop over its
-//! states would.
+//! states would; with `Nan` its row is NaN and its entry of a second,
+//! uint8 array is the code of the error's class
+//! ([`crate::errors::CLASS_NAMES`]; 0 where the state succeeded).
 
-use crate::errors::{to_pyerr_at, InputError};
+use crate::errors::{code_of, to_pyerr_at, InputError, OptionError};
 use hydroarm::{Error, Vector3};
 use numpy::{IxDyn, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
+
+/// What a batch call returns: the result array, or with [`OnError::Nan`]
+/// the tuple `(result, codes)`.
+pub type Batch<'py> = PyResult<Bound<'py, PyAny>>;
+
+/// What a batch does with a state that fails (the Python keyword
+/// `errors`).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum OnError {
+    /// Raise the error of the lowest failing state (`errors="raise"`, the
+    /// default).
+    Raise,
+    /// Fill the failing state's row with NaN and report its error's class
+    /// by code (`errors="nan"`).
+    Nan,
+}
+
+impl OnError {
+    /// The keyword `errors`: `None` or `"raise"`, or `"nan"`.
+    pub fn parse(errors: Option<&str>) -> PyResult<Self> {
+        match errors {
+            None | Some("raise") => Ok(OnError::Raise),
+            Some("nan") => Ok(OnError::Nan),
+            Some(other) => Err(OptionError::new_err(format!("errors must be 'raise' or 'nan', got {other:?}"))),
+        }
+    }
+}
+
+/// An error of one state that knows the code of its Python class.
+pub trait Coded {
+    /// Index in [`crate::errors::CLASS_NAMES`] (never 0).
+    fn code(&self) -> u8;
+}
+
+impl Coded for Error {
+    fn code(&self) -> u8 {
+        code_of(self)
+    }
+}
 
 /// Fewer states than this per thread are not worth a thread's start.
 const MIN_STATES_PER_THREAD: usize = 2048;
@@ -156,12 +200,13 @@ pub fn run<'py, F>(
     what: &'static str,
     inputs: &[&Input<'py>],
     tail: &[usize],
+    on_error: OnError,
     f: F,
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+) -> Batch<'py>
 where
     F: Fn(&[View<'_>], usize, &mut [f64]) -> hydroarm::Result<()> + Sync,
 {
-    run_with(py, what, inputs, tail, f, to_pyerr_at)
+    run_with(py, what, inputs, tail, on_error, f, to_pyerr_at)
 }
 
 /// As [`run`], for a per-state function whose error is not only a core
@@ -173,11 +218,12 @@ pub fn run_with<'py, E, F, M>(
     what: &'static str,
     inputs: &[&Input<'py>],
     tail: &[usize],
+    on_error: OnError,
     f: F,
     map: M,
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+) -> Batch<'py>
 where
-    E: From<Error> + Send,
+    E: From<Error> + Coded + Send,
     F: Fn(&[View<'_>], usize, &mut [f64]) -> Result<(), E> + Sync,
     M: FnOnce(Python<'py>, E, Option<(&str, usize)>) -> PyErr,
 {
@@ -189,16 +235,28 @@ where
     }
     dims.extend_from_slice(tail);
     let out = PyArrayDyn::<f64>::zeros(py, IxDyn(&dims), false);
+    let nan = on_error == OnError::Nan;
+    // The codes exist only where asked for: a raising batch allocates
+    // nothing beyond its result.
+    let codes = nan.then(|| PyArrayDyn::<u8>::zeros(py, IxDyn(if batched { &dims[..1] } else { &[] }), false));
     {
         let mut rw = out.readwrite();
         let slots = rw.as_slice_mut().expect("a new array is contiguous");
+        let mut code_rw = codes.as_ref().map(|c| c.readwrite());
+        let code_slots: &mut [u8] = match code_rw.as_mut() {
+            Some(c) => c.as_slice_mut().expect("a new array is contiguous"),
+            None => &mut [],
+        };
         let views: Vec<View<'_>> = inputs.iter().map(|i| i.view()).collect();
-        let result = py.detach(|| fill(n, k, &views, slots, what, &f));
+        let result = py.detach(|| fill(n, k, &views, slots, code_slots, nan, what, &f));
         if let Err((i, e)) = result {
             return Err(map(py, e, batched.then_some(("state", i))));
         }
     }
-    Ok(out)
+    match codes {
+        Some(c) => (out, c).into_bound_py_any(py),
+        None => Ok(out.into_any()),
+    }
 }
 
 /// The thread count for `n` states. The core count is asked once: on Linux
@@ -212,22 +270,26 @@ fn threads_for(n: usize) -> usize {
     cores.min(n / MIN_STATES_PER_THREAD).max(1)
 }
 
+/// Fills `out` (n rows of k) and, where `nan`, `codes` (n entries).
+#[allow(clippy::too_many_arguments)]
 fn fill<E, F>(
     n: usize,
     k: usize,
     views: &[View<'_>],
     out: &mut [f64],
+    codes: &mut [u8],
+    nan: bool,
     what: &'static str,
     f: &F,
 ) -> Result<(), (usize, E)>
 where
-    E: From<Error> + Send,
+    E: From<Error> + Coded + Send,
     F: Fn(&[View<'_>], usize, &mut [f64]) -> Result<(), E> + Sync,
 {
     // The lowest failing index found so far, by any thread: rows above it
-    // need not be computed.
+    // need not be computed (when the batch raises).
     let first_bad = AtomicUsize::new(usize::MAX);
-    let chunk_range = |start: usize, out: &mut [f64]| -> Result<(), (usize, E)> {
+    let chunk_range = |start: usize, out: &mut [f64], codes: &mut [u8]| -> Result<(), (usize, E)> {
         for (j, slot) in out.chunks_exact_mut(k.max(1)).enumerate() {
             let i = start + j;
             if i > first_bad.load(Ordering::Relaxed) {
@@ -240,9 +302,16 @@ where
                     Err(E::from(Error::NonFiniteResult { what }))
                 }
             });
-            if let Err(e) = r {
-                first_bad.fetch_min(i, Ordering::Relaxed);
-                return Err((i, e));
+            match r {
+                Ok(()) => {}
+                Err(e) if nan => {
+                    slot.fill(f64::NAN);
+                    codes[j] = e.code();
+                }
+                Err(e) => {
+                    first_bad.fetch_min(i, Ordering::Relaxed);
+                    return Err((i, e));
+                }
             }
         }
         Ok(())
@@ -252,16 +321,20 @@ where
     }
     let threads = threads_for(n);
     if threads == 1 {
-        return chunk_range(0, out);
+        return chunk_range(0, out, codes);
     }
     let per = n.div_ceil(threads);
+    // Each thread's share of the codes: its rows' entries, or nothing.
+    let mut code_parts: Vec<&mut [u8]> = if nan { codes.chunks_mut(per).collect() } else { Vec::new() };
+    code_parts.resize_with(n.div_ceil(per), || &mut []);
     std::thread::scope(|s| {
         let handles: Vec<_> = out
             .chunks_mut(per * k)
+            .zip(code_parts)
             .enumerate()
-            .map(|(c, part)| {
+            .map(|(c, (part, codes))| {
                 let chunk_range = &chunk_range;
-                s.spawn(move || chunk_range(c * per, part))
+                s.spawn(move || chunk_range(c * per, part, codes))
             })
             .collect();
         let mut first: Option<(usize, E)> = None;

@@ -70,24 +70,57 @@ create_exception!(
     "A motion needs a chamber pressure above its cylinder's relief pressure: the circuit cannot give it."
 );
 
-/// The exception class for a core error. The one place where core error
-/// variants meet Python classes.
-fn class_of<'py>(py: Python<'py>, e: &Error) -> Bound<'py, pyo3::types::PyType> {
+/// The exception classes by code: entry 0 is "" (no error), the others are
+/// the names [`register`] gives. A row of a batch run with `errors="nan"`
+/// reports its failure by code (see [`code_of`]), so that the threads
+/// that compute it need no GIL.
+pub const CLASS_NAMES: [&str; 11] = [
+    "",
+    "HydroarmError",
+    "ParameterError",
+    "ParameterFileError",
+    "InputError",
+    "ClosureError",
+    "DeadPointError",
+    "ReachError",
+    "SolverError",
+    "OptionError",
+    "ReliefError",
+];
+
+/// The code (index in [`CLASS_NAMES`]) of the class a core error raises.
+/// The one place where core error variants meet Python classes.
+pub fn code_of(e: &Error) -> u8 {
     match e {
-        Error::InvalidParameter { .. } | Error::InconsistentParameters { .. } | Error::InvalidDescription { .. } => {
-            ParameterError::type_object(py)
-        }
-        Error::ParameterFile(_) => ParameterFileError::type_object(py),
-        Error::NonFinite { .. } | Error::WrongLength { .. } => InputError::type_object(py),
-        Error::OutOfAssembly { .. } => ClosureError::type_object(py),
-        Error::DeadPoint { .. } => DeadPointError::type_object(py),
-        Error::Unreachable { .. } => ReachError::type_object(py),
-        Error::NotConverged { .. } | Error::NotPositiveDefinite { .. } | Error::NonFiniteResult { .. } => {
-            SolverError::type_object(py)
-        }
-        Error::InvalidOption { .. } | Error::UnknownName { .. } => OptionError::type_object(py),
+        Error::InvalidParameter { .. } | Error::InconsistentParameters { .. } | Error::InvalidDescription { .. } => 2,
+        Error::ParameterFile(_) => 3,
+        Error::NonFinite { .. } | Error::WrongLength { .. } => 4,
+        Error::OutOfAssembly { .. } => 5,
+        Error::DeadPoint { .. } => 6,
+        Error::Unreachable { .. } => 7,
+        Error::NotConverged { .. } | Error::NotPositiveDefinite { .. } | Error::NonFiniteResult { .. } => 8,
+        Error::InvalidOption { .. } | Error::UnknownName { .. } => 9,
         // The core's enum is non-exhaustive: a variant added later still
         // raises a hydroarm error (a ValueError), just not a specific one.
+        _ => 1,
+    }
+}
+
+/// The code of [`ReliefError`] in [`CLASS_NAMES`].
+pub const RELIEF_CODE: u8 = 10;
+
+/// The exception class of a code of [`CLASS_NAMES`].
+fn class_of_code(py: Python<'_>, code: u8) -> Bound<'_, pyo3::types::PyType> {
+    match code {
+        2 => ParameterError::type_object(py),
+        3 => ParameterFileError::type_object(py),
+        4 => InputError::type_object(py),
+        5 => ClosureError::type_object(py),
+        6 => DeadPointError::type_object(py),
+        7 => ReachError::type_object(py),
+        8 => SolverError::type_object(py),
+        9 => OptionError::type_object(py),
+        10 => ReliefError::type_object(py),
         _ => HydroarmError::type_object(py),
     }
 }
@@ -122,7 +155,7 @@ pub fn to_pyerr_at(py: Python<'_>, e: Error, at: Option<(&str, usize)>) -> PyErr
         Some((label, i)) => format!("{label} {i}: {e}"),
         None => e.to_string(),
     };
-    let err = PyErr::from_type(class_of(py, &e), msg);
+    let err = PyErr::from_type(class_of_code(py, code_of(&e)), msg);
     let value = err.value(py);
     // Setting attributes on a fresh exception instance cannot fail in
     // practice; if it did, the exception itself is still right.

@@ -4,22 +4,16 @@
 //! simulation. Every number comes from the core; this module packs and
 //! unpacks arrays and maps errors.
 
-use crate::batch::{self, Input};
-use crate::errors::{to_pyerr, to_pyerr_at, InputError, OptionError, ReliefError};
-use crate::simulate::{status_name, Displayed};
+use crate::batch::{self, Batch, Coded, Input, OnError};
+use crate::errors::{code_of, to_pyerr, to_pyerr_at, InputError, OptionError, ReliefError, RELIEF_CODE};
+use crate::simulate::{put_outcome, Displayed};
 use hydroarm::hydraulics::rhs::{Layout, ENERGY_NAMES};
-use hydroarm::integrate::Method;
-use hydroarm::simulate::SimStatus;
-use hydroarm::{Arm, Command, Coords, Error, FixedVec, HState, ValveSimOptions, ValveSimulation, MAX_LINKS};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1};
+use hydroarm::{Arm, Command, Coords, Error, FixedVec, HState, ValveSimulation, MAX_LINKS};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
-type Array<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
-
-/// The names of the integrators `simulate_valves` takes, and the core's.
-pub const METHODS: [(&str, Method); 2] = [("RK45", Method::Rk45), ("RODAS", Method::Rodas4)];
 
 /// Each cylinder's relief pressure p_rel (Pa, link order), from the
 /// description: the value the core's relief valves and `over_relief` use.
@@ -65,10 +59,20 @@ pub fn energy_names() -> Vec<&'static str> {
 
 /// Width of one state's packed hydraulic inverse dynamics for K cylinders:
 /// `[slew_torque, rigid (K), friction (K), force (K), p_a (K), p_b (K),
-/// q_a (K), q_b (K), power (K), over_relief (K, 0 or 1), total_power,
-/// pump_flow, pump_pressure, pump_power]`.
+/// q_a (K), q_b (K), power (K), over_relief (K, 0 or 1), p_loaded (K),
+/// loaded_b (K, 0 for chamber A, 1 for B), total_power, pump_flow,
+/// pump_pressure, pump_power]`.
 pub fn hid_width(k: usize) -> usize {
-    1 + 9 * k + 4
+    1 + 11 * k + 4
+}
+
+/// The chamber that holds the load under meter-in (docs/model.md §10.3):
+/// A (cap side) where the force F ≥ 0, B (rod side) where F < 0; the
+/// other is at the back pressure. By the force's sign, not by the larger
+/// pressure: for a small F ≥ 0 the loaded p_A = (F + p_r A_B)/A_A is below
+/// p_r = p_B.
+fn loaded_is_b(force: f64) -> bool {
+    force < 0.0
 }
 
 /// A state's failure: the model's, or (with `on_relief="raise"`) a
@@ -84,6 +88,15 @@ impl From<Error> for HidError {
     }
 }
 
+impl Coded for HidError {
+    fn code(&self) -> u8 {
+        match self {
+            HidError::Model(e) => code_of(e),
+            HidError::Relief { .. } => RELIEF_CODE,
+        }
+    }
+}
+
 /// Hydraulic inverse dynamics of (q, q̇, q̈), one state or a batch, packed
 /// per [`hid_width`]. `raise_on_relief`: a state whose loaded chamber is
 /// above its relief pressure fails with `ReliefError` (in index order with
@@ -95,7 +108,8 @@ pub fn inverse_dynamics<'py>(
     qd: &Input<'py>,
     qdd: &Input<'py>,
     raise_on_relief: bool,
-) -> Array<'py> {
+    on_error: OnError,
+) -> Batch<'py> {
     // The arm-level error first, whatever the batch (an empty batch too).
     layout(py, arm)?;
     let k = arm.links();
@@ -107,6 +121,7 @@ pub fn inverse_dynamics<'py>(
         "hydraulic inverse dynamics",
         &[q, qd, qdd],
         &[hid_width(k)],
+        on_error,
         |v, i, out| {
             let h = arm.hydraulic_inverse_dynamics(v[0].row(i), v[1].row(i), v[2].row(i))?;
             out[0] = h.slew_torque;
@@ -117,16 +132,18 @@ pub fn inverse_dynamics<'py>(
             let flags = 1 + 8 * k;
             let mut first: Option<HidError> = None;
             for c in 0..k {
-                let (pa, pb) = (h.p_a()[c], h.p_b()[c]);
-                let loaded = pa.max(pb);
+                let b = loaded_is_b(h.force()[c]);
+                let loaded = if b { h.p_b()[c] } else { h.p_a()[c] };
                 let over = loaded > relief_ref[c];
                 out[flags + c] = if over { 1.0 } else { 0.0 };
+                out[flags + k + c] = loaded;
+                out[flags + 2 * k + c] = if b { 1.0 } else { 0.0 };
                 if over && first.is_none() {
-                    let chamber = if pa >= pb { "A" } else { "B" };
+                    let chamber = if b { "B" } else { "A" };
                     first = Some(HidError::Relief { cylinder: c, chamber, pressure: loaded, relief: relief_ref[c] });
                 }
             }
-            let tail = flags + k;
+            let tail = flags + 3 * k;
             out[tail..tail + 4].copy_from_slice(&[h.total_power, h.pump_flow, h.pump_pressure, h.pump_power]);
             match first {
                 Some(e) if raise_on_relief => Err(e),
@@ -181,10 +198,11 @@ pub fn rhs<'py>(
     spool: &Bound<'py, PyAny>,
     slew_torque: &Bound<'py, PyAny>,
     end_stops: bool,
-) -> Array<'py> {
+    on_error: OnError,
+) -> Batch<'py> {
     let l = layout(py, arm)?;
     let (y, spool, slew) = (Input::new(y, "y", l.len)?, Input::new(spool, "spool", l.k)?, Input::new(slew_torque, "slew_torque", 1)?);
-    batch::run(py, "valve-driven right-hand side", &[&y, &spool, &slew], &[l.len], |v, i, out| {
+    batch::run(py, "valve-driven right-hand side", &[&y, &spool, &slew], &[l.len], on_error, |v, i, out| {
         let mut s = HState::zeros();
         s.as_mut_slice()[..l.len].copy_from_slice(v[0].row(i));
         let cmd = Command { spool: FixedVec::from_slice(v[1].row(i)).unwrap_or(FixedVec::zeros(0)), slew_torque: v[2].scalar(i) };
@@ -195,28 +213,6 @@ pub fn rhs<'py>(
 }
 
 // ---- valve-driven simulation ---------------------------------------------
-
-/// The options of one valve-driven run, as the Python wrapper passes them.
-pub struct ValveRunOptions {
-    pub rtol: f64,
-    pub atol_q: f64,
-    pub atol_p: f64,
-    pub atol_e: f64,
-    pub max_step: f64,
-    pub max_steps: usize,
-    pub t_eval: Option<Vec<f64>>,
-    pub end_stops: bool,
-    pub terminal: Vec<String>,
-    pub method: String,
-}
-
-/// The core's method for a name of [`METHODS`].
-pub fn method(name: &str) -> PyResult<Method> {
-    METHODS.iter().find(|(n, _)| *n == name).map(|(_, m)| *m).ok_or_else(|| {
-        let names: Vec<&str> = METHODS.iter().map(|(n, _)| *n).collect();
-        OptionError::new_err(format!("method: unknown integrator {name:?}; the methods are: {}", names.join(", ")))
-    })
-}
 
 /// The spools: constant (no Python during the run) or a callable
 /// `valves(t, q, qd, p_a, p_b)`.
@@ -287,12 +283,14 @@ pub fn simulate<'py>(
     valves: &Bound<'py, PyAny>,
     p0: Option<(Vec<f64>, Vec<f64>, Option<f64>)>,
     tau: Option<&Bound<'py, PyAny>>,
-    o: ValveRunOptions,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let l = layout(py, arm)?;
     let (n, k) = (l.n, l.k);
     let slews = arm.slews();
-    let method = method(&o.method)?;
+    // terminal=True: every event but the dead points (which always end a run).
+    let every: Vec<String> = arm.valve_event_names().into_iter().filter(|e| !e.ends_with("_dead_point")).collect();
+    let opts = crate::options::valve_sim_options(crate::options::Keywords::new(options)?, &every)?;
     let valves = if valves.is_callable() {
         Valves::Callable(valves.clone())
     } else {
@@ -307,6 +305,11 @@ pub fn simulate<'py>(
             }
         })?)
     };
+    if let Valves::Constant(u) = &valves
+        && let Some((i, x)) = u.iter().enumerate().find(|(_, x)| !x.is_finite())
+    {
+        return Err(InputError::new_err(format!("input valves[{i}] = {x} is not finite")));
+    }
     let slew = match tau {
         None => None,
         Some(t) if t.is_callable() => Some(Slew::Callable(t.clone())),
@@ -341,18 +344,6 @@ pub fn simulate<'py>(
         }
     };
     let (y0, _) = state(arm, q0, qd0, &pa0, &pb0, ps0).map_err(|e| to_pyerr(py, e))?;
-    let opts = ValveSimOptions {
-        rtol: o.rtol,
-        atol_q: o.atol_q,
-        atol_p: o.atol_p,
-        atol_e: o.atol_e,
-        max_step: o.max_step,
-        max_steps: o.max_steps,
-        t_eval: o.t_eval,
-        end_stops: o.end_stops,
-        terminal: o.terminal,
-        method,
-    };
     let constant_slew = match &slew {
         None => Some(0.0),
         Some(Slew::Constant(v)) => Some(*v),
@@ -366,7 +357,7 @@ pub fn simulate<'py>(
                 arm.simulate_valves(ctrl, t_span, &y0, &opts)
             })
             .map_err(|e| to_pyerr(py, e))?;
-        return to_dict(py, arm, &sim);
+        return to_dict(py, arm, &sim, opts.end_stops);
     }
     // Python in the loop: the first exception raised is kept and re-raised
     // as it is, whether the integrator or the output pass met it.
@@ -411,7 +402,7 @@ pub fn simulate<'py>(
     if let Some(e) = raised {
         return Err(e);
     }
-    to_dict(py, arm, &sim)
+    to_dict(py, arm, &sim, opts.end_stops)
 }
 
 /// `(m, K)` rows of the first K entries of each per-cylinder array.
@@ -430,7 +421,10 @@ fn coords_rows<'py>(py: Python<'py>, v: &[Coords], n: usize) -> PyResult<Bound<'
     PyArray1::from_vec(py, flat).reshape([v.len(), n])
 }
 
-fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSimulation<E>) -> PyResult<Bound<'py, PyDict>> {
+/// The result as a dict (the Python wrapper builds its `ValveSimulation`);
+/// `end_stops`: whether the cushions acted (their forces are then
+/// `end_stop_forces`, else None, as a force-driven run reports them).
+fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSimulation<E>, end_stops: bool) -> PyResult<Bound<'py, PyDict>> {
     let l = sim.layout;
     let (n, k) = (l.n, l.k);
     let m = sim.t.len();
@@ -449,7 +443,14 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSim
     d.set_item("q_relief_b", per_cylinder(py, aux.iter().map(|a| a.q_relief_b), k)?)?;
     d.set_item("force", per_cylinder(py, aux.iter().map(|a| a.force), k)?)?;
     d.set_item("friction", per_cylinder(py, aux.iter().map(|a| a.friction), k)?)?;
-    d.set_item("end_stop", per_cylinder(py, aux.iter().map(|a| a.end_stop), k)?)?;
+    let end_stop = per_cylinder(py, aux.iter().map(|a| a.end_stop), k)?;
+    d.set_item("end_stop", &end_stop)?;
+    d.set_item("end_stops", end_stops)?;
+    if end_stops {
+        d.set_item("end_stop_forces", end_stop)?;
+    } else {
+        d.set_item("end_stop_forces", py.None())?;
+    }
     d.set_item("power", per_cylinder(py, aux.iter().map(|a| a.power), k)?)?;
     d.set_item("spool", per_cylinder(py, aux.iter().map(|a| a.spool), k)?)?;
     d.set_item("pump_flow", PyArray1::from_vec(py, aux.iter().map(|a| a.pump_flow).collect()))?;
@@ -470,30 +471,7 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSim
         })
         .collect();
     d.set_item("residual", PyArray1::from_vec(py, residual))?;
-    let crossings = PyList::empty(py);
-    for c in &sim.crossings {
-        crossings.append((
-            c.name.as_str(),
-            c.t,
-            c.direction as i32,
-            PyArray1::from_slice(py, &c.q),
-            PyArray1::from_slice(py, &c.qd),
-        ))?;
-    }
-    d.set_item("crossings", crossings)?;
-    d.set_item("status", status_name(&sim.status))?;
-    d.set_item("success", sim.status.is_success())?;
-    d.set_item("message", sim.status.to_string())?;
-    match &sim.status {
-        SimStatus::Stopped { name, t, .. } => {
-            d.set_item("event", name.as_str())?;
-            d.set_item("t_event", *t)?;
-        }
-        _ => {
-            d.set_item("event", py.None())?;
-            d.set_item("t_event", py.None())?;
-        }
-    }
+    put_outcome(&d, &sim.crossings, &sim.status)?;
     let y = &sim.y_final.as_slice()[..l.len];
     d.set_item("t_final", sim.t_final)?;
     d.set_item("y_final", PyArray1::from_slice(py, y))?;

@@ -14,9 +14,14 @@ mod arm;
 mod batch;
 mod errors;
 mod hydraulics;
+mod options;
 mod paper;
 mod params;
 mod simulate;
+
+/// The named force laws of `simulate` (profiles stated in some arm's
+/// coordinates); the general profiles are `simulate`'s own.
+pub(crate) const FORCE_LAWS: [&simulate::NamedLaw; 1] = [&paper::FORCE_LAW];
 
 use pyo3::prelude::*;
 
@@ -26,6 +31,15 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arm::PyArm>()?;
     m.add_function(wrap_pyfunction!(arm::preset_names, m)?)?;
     m.add_function(wrap_pyfunction!(arm::preset_text, m)?)?;
+    m.add_function(wrap_pyfunction!(options::sim_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(options::valve_sim_defaults, m)?)?;
+    m.add("ERROR_CLASSES", pyo3::types::PyTuple::new(m.py(), errors::CLASS_NAMES)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_arm, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_params, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_param_names, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_save_params, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_params_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_params_json, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_fk_inputs, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_ik_path, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_forces, m)?)?;

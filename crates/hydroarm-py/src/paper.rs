@@ -1,11 +1,90 @@
-//! The paper's inputs (docs/model.md §6.2, §9) as functions of time, over arrays of t.
+//! The paper's arm as an adapter: its flat parameters (build, read, save),
+//! its force law as a built-in profile, and its inputs (docs/model.md §6.2,
+//! §9) as functions of time, over arrays of t.
+//!
+//! Every call of the core's flat-parameter API from the binding is here
+//! (and in `params`, which converts them): `Arm::new`, `Arm::params`,
+//! `Params::save`, `Params::to_toml_string`, `Params::to_json_string`,
+//! `hydroarm::simulate::paper_forces` and `hydroarm::paper::*`.
 
-use crate::batch::{self, Input};
-use hydroarm::{paper, Error};
-use numpy::PyArrayDyn;
+use crate::arm::PyArm;
+use crate::batch::{self, Batch, Input, OnError};
+use crate::errors::{to_pyerr, ParameterError};
+use crate::params;
+use crate::simulate::NamedLaw;
+use hydroarm::{paper, Arm, Error, Params};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
 
-type Array<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
+type Array<'py> = Batch<'py>;
+
+/// The paper's forces of its forward-dynamics case, the force profile
+/// `"paper"` of `simulate` (the paper's coordinates only).
+pub const FORCE_LAW: NamedLaw = NamedLaw {
+    name: "paper",
+    what: "the paper's (theta1, d4, d7) forces",
+    coordinates: &["theta1", "d4", "d7"],
+    law: |t, q, qd| match hydroarm::simulate::paper_forces(t, q, qd) {
+        Ok(f) => f,
+        Err(never) => match never {},
+    },
+};
+
+/// The paper's arm with flat parameters overridden by name.
+#[pyfunction]
+#[pyo3(signature = (**overrides))]
+pub fn paper_arm(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<PyArm> {
+    PyArm::build(py, Arm::new(params::with_overrides(overrides)?))
+}
+
+/// The flat parameters of an arm, or a ParameterError for an arm of a
+/// description.
+fn flat(arm: &PyArm) -> PyResult<&Params> {
+    let a = arm.core();
+    a.params().ok_or_else(|| {
+        ParameterError::new_err(format!("arm {:?} is a description, not the paper's flat parameters", a.description().name))
+    })
+}
+
+/// The flat parameters as a dict, or None for an arm not built from them.
+#[pyfunction]
+pub fn paper_params<'py>(py: Python<'py>, arm: &PyArm) -> PyResult<Option<Bound<'py, PyDict>>> {
+    arm.core().params().map(|p| params::to_dict(py, p)).transpose()
+}
+
+/// Every flat parameter name.
+#[pyfunction]
+pub fn paper_param_names() -> Vec<&'static str> {
+    params::names()
+}
+
+/// Saves the flat parameters to a `.toml` or `.json` file.
+#[pyfunction]
+pub fn paper_save_params(py: Python<'_>, arm: &PyArm, path: PathBuf) -> PyResult<()> {
+    flat(arm)?.save(&path).map_err(|e| to_pyerr(py, e))
+}
+
+/// The flat parameters as TOML text.
+#[pyfunction]
+pub fn paper_params_toml(py: Python<'_>, arm: &PyArm) -> PyResult<String> {
+    flat(arm)?.to_toml_string().map_err(|e| to_pyerr(py, e))
+}
+
+/// The flat parameters as JSON text.
+#[pyfunction]
+pub fn paper_params_json(py: Python<'_>, arm: &PyArm) -> PyResult<String> {
+    flat(arm)?.to_json_string().map_err(|e| to_pyerr(py, e))
+}
+
+/// Whether two arms with equal descriptions are the same arm: equal flat
+/// parameters where both have them.
+pub fn same_params(a: &Arm, b: &Arm) -> bool {
+    match (a.params(), b.params()) {
+        (Some(p), Some(q)) => p == q,
+        _ => true,
+    }
+}
 
 fn time(v: &batch::View<'_>, i: usize) -> hydroarm::Result<f64> {
     let t = v.row(i)[0];
@@ -16,7 +95,7 @@ fn time(v: &batch::View<'_>, i: usize) -> hydroarm::Result<f64> {
 #[pyfunction]
 pub fn paper_fk_inputs<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Array<'py> {
     let t = Input::new(t, "t", 1)?;
-    batch::run(py, "fk_inputs", &[&t], &[9], |v, i, out| {
+    batch::run(py, "fk_inputs", &[&t], &[9], OnError::Raise, |v, i, out| {
         let (q, qd, qdd) = paper::fk_inputs(time(&v[0], i)?);
         out[0..3].copy_from_slice(q.as_slice());
         out[3..6].copy_from_slice(qd.as_slice());
@@ -29,7 +108,7 @@ pub fn paper_fk_inputs<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Array<'py
 #[pyfunction]
 pub fn paper_ik_path<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Array<'py> {
     let t = Input::new(t, "t", 1)?;
-    batch::run(py, "ik_path", &[&t], &[3], |v, i, out| {
+    batch::run(py, "ik_path", &[&t], &[3], OnError::Raise, |v, i, out| {
         out.copy_from_slice(paper::ik_path(time(&v[0], i)?).as_slice());
         Ok(())
     })
@@ -39,7 +118,7 @@ pub fn paper_ik_path<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Array<'py> 
 #[pyfunction]
 pub fn paper_forces<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Array<'py> {
     let t = Input::new(t, "t", 1)?;
-    batch::run(py, "forces", &[&t], &[3], |v, i, out| {
+    batch::run(py, "forces", &[&t], &[3], OnError::Raise, |v, i, out| {
         out.copy_from_slice(paper::forces(time(&v[0], i)?).as_slice());
         Ok(())
     })

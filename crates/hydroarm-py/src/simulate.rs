@@ -1,6 +1,6 @@
 //! `Arm.simulate`: a force law that is a Python callable, a built-in
-//! profile or a constant; options from keyword arguments; the result as a
-//! dict of arrays.
+//! profile or a constant; options from keyword arguments (`options`); the
+//! result as a dict of arrays.
 //!
 //! A Python callable runs with the GIL held (it is Python); a built-in
 //! profile or a constant runs with the GIL released. An exception raised by
@@ -8,75 +8,33 @@
 //! exception object.
 
 use crate::errors::{to_pyerr, InputError, OptionError};
-use hydroarm::integrate::{Atol, Options};
-use hydroarm::simulate::{SimOptions, SimStatus, Simulation, State};
+use hydroarm::simulate::{Crossing, SimOptions, SimStatus, Simulation};
 use hydroarm::{Arm, Coords};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
-/// Names of the built-in force profiles: the paper's forces (paper arm
-/// only), zero, and the gravity forces at q0 held constant.
-pub const PROFILES: [&str; 3] = ["paper", "zero", "hold"];
-
-/// The options of one run, as the Python wrapper passes them.
-pub struct RunOptions {
-    pub rtol: f64,
-    pub atol: Vec<f64>,
-    pub t_eval: Option<Vec<f64>>,
-    pub terminal: Vec<String>,
-    pub max_step: f64,
-    pub min_step: f64,
-    pub first_step: Option<f64>,
-    pub max_steps: usize,
-    pub fixed_step: Option<f64>,
-    pub end_stops: bool,
-    pub method: hydroarm::integrate::Method,
+/// A force law of the core that runs without the GIL, by name; stated in
+/// the coordinates `coordinates`, so only an arm with those takes it.
+pub struct NamedLaw {
+    /// The profile's name (a value of `tau`).
+    pub name: &'static str,
+    /// What it is, for the error that refuses it.
+    pub what: &'static str,
+    /// The coordinate names it is stated in.
+    pub coordinates: &'static [&'static str],
+    /// τq at (t, q, q̇).
+    pub law: fn(f64, &Coords, &Coords) -> Coords,
 }
 
-fn sim_options(arm: &Arm, o: RunOptions) -> PyResult<SimOptions> {
-    let len = 2 * arm.n();
-    let atol = match o.atol.as_slice() {
-        [a] => Atol::Scalar(*a),
-        v if v.len() == len => {
-            // The state vector has a fixed capacity; components past 2n are
-            // padding, left out of the error norm (`state_len`).
-            let mut full = State::repeat(1.0);
-            full.as_mut_slice()[..len].copy_from_slice(v);
-            Atol::PerComponent(full)
-        }
-        v => {
-            return Err(InputError::new_err(format!(
-                "atol must be a number or {len} numbers (one per component of (q, qd)), got {}",
-                v.len()
-            )));
-        }
-    };
-    let integrator = Options {
-        rtol: o.rtol,
-        atol,
-        first_step: o.first_step,
-        max_step: o.max_step,
-        min_step: o.min_step,
-        max_steps: o.max_steps,
-        fixed_step: o.fixed_step,
-        method: o.method,
-        ..SimOptions::default().integrator
-    };
-    // Terminal limits by name; a dead point always ends a run, so naming
-    // one is allowed and changes nothing.
-    let names = arm.limit_names();
-    for name in &o.terminal {
-        if !names.contains(name) {
-            let strokes = &names[..names.len() - arm.links()];
-            return Err(OptionError::new_err(format!(
-                "terminal: unknown limit {name:?}; the limits are: {}",
-                strokes.join(", ")
-            )));
-        }
-    }
-    Ok(SimOptions { integrator, terminal: o.terminal, t_eval: o.t_eval, end_stops: o.end_stops })
+/// The profiles every arm takes: zero, and the gravity forces at q0 held
+/// constant.
+const GENERAL_PROFILES: [&str; 2] = ["zero", "hold"];
+
+/// Names of the built-in force profiles: the named laws, then the general ones.
+pub fn profiles() -> Vec<&'static str> {
+    crate::FORCE_LAWS.iter().map(|l| l.name).chain(GENERAL_PROFILES).collect()
 }
 
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -127,6 +85,27 @@ fn rows<'py>(py: Python<'py>, v: &[Coords], n: usize) -> PyResult<Bound<'py, num
     PyArray1::from_vec(py, flat).reshape([v.len(), n])
 }
 
+/// How a run ended, into its result dict `d`: `crossings` (tuples name, t,
+/// direction, q, q̇), `status`, `success`, `message`, `event`, `t_event`.
+/// The same for a force-driven and a valve-driven run.
+pub(crate) fn put_outcome<E: std::fmt::Display>(d: &Bound<'_, PyDict>, crossings: &[Crossing], status: &SimStatus<E>) -> PyResult<()> {
+    let py = d.py();
+    let list = PyList::empty(py);
+    for c in crossings {
+        list.append((c.name.as_str(), c.t, c.direction as i32, PyArray1::from_slice(py, &c.q), PyArray1::from_slice(py, &c.qd)))?;
+    }
+    d.set_item("crossings", list)?;
+    d.set_item("status", status_name(status))?;
+    d.set_item("success", status.is_success())?;
+    d.set_item("message", status.to_string())?;
+    let (event, t_event) = match status {
+        SimStatus::Stopped { name, t, .. } => (Some(name.as_str()), Some(*t)),
+        _ => (None, None),
+    };
+    d.set_item("event", event)?;
+    d.set_item("t_event", t_event)
+}
+
 /// The result as a dict (the Python wrapper builds its `Simulation`).
 fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &Simulation<E>) -> PyResult<Bound<'py, PyDict>> {
     let n = arm.n();
@@ -137,30 +116,7 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &Simulati
     let e: Vec<f64> = sim.energy.iter().flat_map(|e| [e.kinetic, e.potential, e.total]).collect();
     d.set_item("energy", PyArray1::from_vec(py, e).reshape([sim.energy.len(), 3])?)?;
     d.set_item("residual", PyArray1::from_slice(py, &sim.residual))?;
-    let crossings = PyList::empty(py);
-    for c in &sim.crossings {
-        crossings.append((
-            c.name.as_str(),
-            c.t,
-            c.direction as i32,
-            PyArray1::from_slice(py, &c.q),
-            PyArray1::from_slice(py, &c.qd),
-        ))?;
-    }
-    d.set_item("crossings", crossings)?;
-    d.set_item("status", status_name(&sim.status))?;
-    d.set_item("success", sim.status.is_success())?;
-    d.set_item("message", sim.status.to_string())?;
-    match &sim.status {
-        SimStatus::Stopped { name, t, .. } => {
-            d.set_item("event", name.as_str())?;
-            d.set_item("t_event", *t)?;
-        }
-        _ => {
-            d.set_item("event", py.None())?;
-            d.set_item("t_event", py.None())?;
-        }
-    }
+    put_outcome(&d, &sim.crossings, &sim.status)?;
     d.set_item("t_final", sim.t_final)?;
     d.set_item("q_final", PyArray1::from_slice(py, &sim.q_final))?;
     d.set_item("qd_final", PyArray1::from_slice(py, &sim.qd_final))?;
@@ -178,7 +134,7 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &Simulati
 
 /// A force law that runs without the GIL.
 enum Builtin {
-    Paper,
+    Named(&'static NamedLaw),
     Zero,
     /// The gravity forces at q0; computed on the first call, after the
     /// core has validated q0 (so that a bad q0 is reported as q0).
@@ -186,48 +142,63 @@ enum Builtin {
     Constant(Coords),
 }
 
+/// The built-in force law `tau` names, or an error naming the profiles.
+fn profile(arm: &Arm, name: &str) -> PyResult<Builtin> {
+    let what = arm.coordinate_names().join(", ");
+    if let Some(l) = crate::FORCE_LAWS.iter().find(|l| l.name == name) {
+        if arm.coordinate_names().iter().map(String::as_str).ne(l.coordinates.iter().copied()) {
+            return Err(OptionError::new_err(format!(
+                "tau: the force profile {name:?} is {}; this arm's coordinates are ({what})",
+                l.what
+            )));
+        }
+        return Ok(Builtin::Named(l));
+    }
+    match name {
+        "zero" => Ok(Builtin::Zero),
+        "hold" => Ok(Builtin::Hold),
+        other => Err(OptionError::new_err(format!(
+            "tau: unknown force profile {other:?}; the profiles are: {}",
+            profiles().join(", ")
+        ))),
+    }
+}
+
+/// `tau` as n constant forces, if it is an array.
+fn constant(arm: &Arm, tau: &Bound<'_, PyAny>) -> PyResult<Option<Builtin>> {
+    let n = arm.n();
+    let Ok(a) = tau.extract::<PyReadonlyArray1<'_, f64>>() else { return Ok(None) };
+    let v = a.as_array().to_vec();
+    if v.len() != n {
+        let what = arm.coordinate_names().join(", ");
+        return Err(InputError::new_err(format!("tau must have shape ({n},) ({what}), got ({},)", v.len())));
+    }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        // As Python prints it ("nan"), like the other checks of Python input.
+        let x = if x.is_nan() { "nan".to_string() } else { x.to_string() };
+        return Err(InputError::new_err(format!("input tau[{i}] = {x} is not finite")));
+    }
+    Ok(Some(Builtin::Constant(Coords::from_slice(&v).unwrap_or(Coords::zeros(0)))))
+}
+
 /// Runs one simulation. `tau` is a callable `tau(t, q, qd)`, the name of a
-/// built-in profile ([`PROFILES`]; `paper_coordinates` says whether the
-/// paper's is valid for this arm) or a float64 array of n constant forces.
-#[allow(clippy::too_many_arguments)]
+/// built-in profile ([`profiles`]) or a float64 array of n constant forces;
+/// `options` are the keyword options (`crate::options::sim_options`).
 pub fn run<'py>(
     py: Python<'py>,
     arm: &Arm,
-    paper_coordinates: bool,
     q0: &[f64],
     qd0: &[f64],
     t_span: (f64, f64),
     tau: &Bound<'py, PyAny>,
-    options: RunOptions,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = arm.n();
-    let opts = sim_options(arm, options)?;
+    let opts: SimOptions = crate::options::sim_options(arm, crate::options::Keywords::new(options)?)?;
     let what = arm.coordinate_names().join(", ");
-    let builtin = if let Ok(name) = tau.cast::<PyString>() {
-        Some(match name.to_string().as_str() {
-            "paper" if paper_coordinates => Builtin::Paper,
-            "paper" => {
-                return Err(OptionError::new_err(format!(
-                    "tau: the force profile \"paper\" is the paper's (theta1, d4, d7) forces; this arm's coordinates are ({what})"
-                )));
-            }
-            "zero" => Builtin::Zero,
-            "hold" => Builtin::Hold,
-            other => {
-                return Err(OptionError::new_err(format!(
-                    "tau: unknown force profile {other:?}; the profiles are: {}",
-                    PROFILES.join(", ")
-                )));
-            }
-        })
-    } else if let Ok(a) = tau.extract::<PyReadonlyArray1<'py, f64>>() {
-        let v = a.as_array().to_vec();
-        if v.len() != n {
-            return Err(InputError::new_err(format!("tau must have shape ({n},) ({what}), got ({},)", v.len())));
-        }
-        Some(Builtin::Constant(Coords::from_slice(&v).unwrap_or(Coords::zeros(0))))
-    } else {
-        None
+    let builtin = match tau.cast::<PyString>() {
+        Ok(name) => Some(profile(arm, &name.to_string())?),
+        Err(_) => constant(arm, tau)?,
     };
     if let Some(b) = builtin {
         let sim = py
@@ -235,7 +206,7 @@ pub fn run<'py>(
                 let mut hold: Option<Coords> = None;
                 let law = |t: f64, q: &Coords, qd: &Coords| -> Result<Coords, hydroarm::Error> {
                     match &b {
-                        Builtin::Paper => Ok(hydroarm::simulate::paper_forces(t, q, qd).unwrap_or(Coords::zeros(0))),
+                        Builtin::Named(l) => Ok((l.law)(t, q, qd)),
                         Builtin::Zero => Ok(Coords::zeros(n)),
                         Builtin::Constant(c) => Ok(*c),
                         Builtin::Hold => match hold {
@@ -255,7 +226,8 @@ pub fn run<'py>(
     }
     if !tau.is_callable() {
         return Err(PyTypeError::new_err(format!(
-            "tau must be a callable tau(t, q, qd) -> ({what}) forces, one of {PROFILES:?}, or {n} constant forces, got {}",
+            "tau must be a callable tau(t, q, qd) -> ({what}) forces, one of {:?}, or {n} constant forces, got {}",
+            profiles(),
             type_name(tau)
         )));
     }
