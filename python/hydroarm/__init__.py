@@ -74,7 +74,7 @@ Example::
 from __future__ import annotations
 
 from . import _native, errors, paper, presets
-from ._deprecated import __getattr__
+from ._deprecated import __getattr__  # noqa: F401  (PEP 562: moved names still resolve, with a warning)
 from .arm import ERRORS, FORCE_PROFILES, Arm
 from .errors import (
     ClosureError,
