@@ -219,7 +219,7 @@ def run(
         q_ik = arm.ik_path(ik_target)
         z_ik = arm.closure(q_ik)
         # The paper's eq. (8) for theta1, evaluated only to show where it fails
-        # (MODEL.md §6): arcsin(A / sqrt(1 + A^2)) with A = y/x, i.e. atan(y/x).
+        # (docs/model.md §7.5, §9): arcsin(A / sqrt(1 + A^2)) with A = y/x, i.e. atan(y/x).
         with np.errstate(divide="ignore", invalid="ignore"):
             A = ik_target[:, 1] / ik_target[:, 0]
             theta1_paper = np.arcsin(A / np.sqrt(1.0 + A * A))
