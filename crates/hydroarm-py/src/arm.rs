@@ -133,19 +133,19 @@ impl PyArm {
     /// Loads a `.toml` or `.json` file: a description or flat parameters.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        Self::build(py, Arm::load(&path))
+        Self::build(py, hydroarm::paper::load(&path))
     }
 
     /// Parses TOML text: a description or flat parameters.
     #[staticmethod]
     fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
-        Self::build(py, Arm::from_toml_str(text))
+        Self::build(py, hydroarm::paper::from_toml_str(text))
     }
 
     /// Parses JSON text: a description or flat parameters.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        Self::build(py, Arm::from_json_str(text))
+        Self::build(py, hydroarm::paper::from_json_str(text))
     }
 
     /// The same arm with a payload at the tool point (mass kg; inertia

@@ -3,9 +3,9 @@
 //! §9) as functions of time, over arrays of t.
 //!
 //! Every call of the core's flat-parameter API from the binding is here
-//! (and in `params`, which converts them): `Arm::new`, `Arm::params`,
-//! `Params::save`, `Params::to_toml_string`, `Params::to_json_string`,
-//! `hydroarm::simulate::paper_forces` and `hydroarm::paper::*`.
+//! (and in `params`, which converts them): `hydroarm::paper::*`
+//! (`arm`, `Params::of`, `Params::save`, `Params::to_toml_string`,
+//! `Params::to_json_string`, `force_law`, the inputs).
 
 use crate::arm::PyArm;
 use crate::batch::{self, Batch, Input, OnError};
@@ -25,7 +25,7 @@ pub const FORCE_LAW: NamedLaw = NamedLaw {
     name: "paper",
     what: "the paper's (theta1, d4, d7) forces",
     coordinates: &["theta1", "d4", "d7"],
-    law: |t, q, qd| match hydroarm::simulate::paper_forces(t, q, qd) {
+    law: |t, q, qd| match paper::force_law(t, q, qd) {
         Ok(f) => f,
         Err(never) => match never {},
     },
@@ -35,14 +35,14 @@ pub const FORCE_LAW: NamedLaw = NamedLaw {
 #[pyfunction]
 #[pyo3(signature = (**overrides))]
 pub fn paper_arm(py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<PyArm> {
-    PyArm::build(py, Arm::new(params::with_overrides(overrides)?))
+    PyArm::build(py, paper::arm(&params::with_overrides(overrides)?))
 }
 
 /// The flat parameters of an arm, or a ParameterError for an arm of a
 /// description.
-fn flat(arm: &PyArm) -> PyResult<&Params> {
+fn flat(arm: &PyArm) -> PyResult<Params> {
     let a = arm.core();
-    a.params().ok_or_else(|| {
+    Params::of(a).ok_or_else(|| {
         ParameterError::new_err(format!("arm {:?} is a description, not the paper's flat parameters", a.description().name))
     })
 }
@@ -50,7 +50,7 @@ fn flat(arm: &PyArm) -> PyResult<&Params> {
 /// The flat parameters as a dict, or None for an arm not built from them.
 #[pyfunction]
 pub fn paper_params<'py>(py: Python<'py>, arm: &PyArm) -> PyResult<Option<Bound<'py, PyDict>>> {
-    arm.core().params().map(|p| params::to_dict(py, p)).transpose()
+    Params::of(arm.core()).map(|p| params::to_dict(py, &p)).transpose()
 }
 
 /// Every flat parameter name.
@@ -80,7 +80,7 @@ pub fn paper_params_json(py: Python<'_>, arm: &PyArm) -> PyResult<String> {
 /// Whether two arms with equal descriptions are the same arm: equal flat
 /// parameters where both have them.
 pub fn same_params(a: &Arm, b: &Arm) -> bool {
-    match (a.params(), b.params()) {
+    match (Params::of(a), Params::of(b)) {
         (Some(p), Some(q)) => p == q,
         _ => true,
     }

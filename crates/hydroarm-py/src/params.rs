@@ -66,7 +66,7 @@ fn parse_number(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
 
 /// The paper's parameters with `overrides` (name → value) applied. An
 /// unknown name is a `ParameterError` naming it; validation is left to
-/// `Arm::new`.
+/// `hydroarm::paper::arm`.
 pub fn with_overrides(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
     let mut p = Params::default();
     let Some(overrides) = overrides else { return Ok(p) };

@@ -24,8 +24,8 @@
 
 use crate::error::{Error, Result, Triangle};
 use crate::model::{Drive, MassProps, Mechanism, Tri};
-use crate::planar::{cross, heron2, heron2_of, perp, Rot, V2};
-use crate::pass::kane::dead_point;
+use crate::planar::{cross, perp, Rot, V2};
+use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
 
 /// What the pass needs of a frame's absolute motion in the arm plane.
 ///
@@ -432,12 +432,7 @@ impl Fixed {
 #[inline(always)]
 fn fixed(t: &Tri, l: f64, inv_l: f64) -> core::result::Result<Fixed, (f64, f64)> {
     // The triangle's constants come precomputed (Tri::new).
-    let cg = (t.a2b2 - l * l) * t.inv_2ab;
-    if !(l > 0.0 && cg.abs() <= 1.0 + 1e-12) {
-        return Err((t.a_minus_b.abs(), t.a_plus_b));
-    }
-    let cg = cg.clamp(-1.0, 1.0);
-    let sg = heron2_of(t.a_plus_b, t.a_minus_b, l) * t.inv_2ab;
+    let (cg, sg) = fixed_angle(t, l)?;
     let ur = t.w_hat * cg + t.sigma_jw * sg;
     let rel = if t.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { ur_minus(&ur, &t.x_dir) };
     let den = t.sigma_ab * sg;
@@ -471,29 +466,7 @@ fn direction(e: V2, inv_l: f64, x1: V2, x2: V2) -> (Rot, f64, f64) {
 /// Checks a triangle's transmission against the margin.
 #[inline(always)]
 fn check(m: &Mechanism, k: usize, d: f64, sin_mu: f64, tri: Triangle) -> Result<()> {
-    if !(sin_mu.abs() >= m.margin) {
-        let j = &m.joints[k];
-        return Err(dead_point(j.loop_ref, j.coordinate, d, tri, sin_mu.abs(), m.margin));
-    }
-    Ok(())
-}
-
-/// The error for a loop that cannot close.
-#[cold]
-fn out_of_assembly(m: &Mechanism, k: usize, triangle: Triangle, d: f64, lmin: f64, lmax: f64) -> Error {
-    let j = &m.joints[k];
-    let (min, max) = match (triangle, &j.drive) {
-        (Triangle::Coupler, Drive::FourBar { domain, .. }) => *domain,
-        _ => (lmin - j.l0, lmax - j.l0),
-    };
-    // A stroke on the domain's edge to within rounding is a dead point: the
-    // closure (another sum of the same terms) may just close it and flag
-    // the dead point, and both routes must then say the same.
-    let hair = 1e-9 * (1.0 + min.abs() + max.abs());
-    if d >= min - hair && d <= max + hair {
-        return dead_point(j.loop_ref, j.coordinate, d, triangle, 0.0, m.margin);
-    }
-    Error::OutOfAssembly { lp: j.loop_ref, triangle, stroke: j.coordinate, value: d, min, max }
+    check_margin(&m.joints[k], m.margin, d, sin_mu, tri)
 }
 
 /// What a pass returns: the stroke forces (and slew torque) of the motion,
@@ -589,7 +562,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
     let vv = vk * vk;
     let link = match &j.drive {
         Drive::Direct(t) => {
-            let f = fixed(t, l, inv_l).map_err(|(lo, hi)| out_of_assembly(m, k, Triangle::Cylinder, dk, lo, hi))?;
+            let f = fixed(t, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Cylinder, dk, lo, hi))?;
             check(m, k, dk, f.sin_mu, Triangle::Cylinder)?;
             let link = parent.child(&t.pivot, t.pivot_on_axis, &f.rel, f.th1 * vk, f.th1 * ak + f.th2 * vv);
             acc.th1s[k] = f.th1;
@@ -607,7 +580,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
             link
         }
         Drive::FourBar { rocker, coupler, coupler_len, rocker_body, coupler_body, .. } => {
-            let fr = fixed(rocker, l, inv_l).map_err(|(lo, hi)| out_of_assembly(m, k, Triangle::Cylinder, dk, lo, hi))?;
+            let fr = fixed(rocker, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Cylinder, dk, lo, hi))?;
             check(m, k, dk, fr.sin_mu, Triangle::Cylinder)?;
             // H = J + r_H turns with the rocker.
             let jh = perp(&fr.r);
@@ -619,13 +592,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
             let b2 = w.norm_squared();
             let b = b2.sqrt();
             let (a, lc) = (ct.a, *coupler_len);
-            let inv_2ab = 0.5 / (a * b);
-            let cg = (a * a + b2 - lc * lc) * inv_2ab;
-            if !(b > 0.0 && cg.abs() <= 1.0 + 1e-12) {
-                return Err(out_of_assembly(m, k, Triangle::Coupler, dk, (a - b).abs(), a + b));
-            }
-            let cg = cg.clamp(-1.0, 1.0);
-            let sg = heron2(a, b, lc) * inv_2ab;
+            let (cg, sg, _) = moving_angle(a, b, b2, lc).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Coupler, dk, lo, hi))?;
             let wh = w * (1.0 / b);
             let ur = wh * cg + perp(&wh) * (ct.sigma * sg);
             let rel = if ct.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { ur_minus(&ur, &ct.x_dir) };

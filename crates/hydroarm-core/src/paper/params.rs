@@ -459,9 +459,10 @@ impl Params {
     /// The flat parameters of an arm built from them ([`crate::paper::arm`],
     /// the `my-hoan-2019` preset), recognised from its description: `Some`
     /// exactly when [`Params::to_description`] of the recovered parameters
-    /// gives the arm's description back. (l11 = l1 − l10 and l21 = l2 − l23,
-    /// which the description does not hold, come back from those
-    /// differences.)
+    /// gives the arm's description back. (l11 and l21, which the description
+    /// does not hold, come back as l1 − l10 and l2 − l23 — or as the paper's
+    /// printed values where those sides are the paper's, since 0.7 − 0.4 is
+    /// not 0.3 in floating point.)
     pub fn of(arm: &crate::Arm) -> Option<Params> {
         Params::from_description(arm.description())
     }
@@ -479,12 +480,13 @@ impl Params {
         let slew = d.slew.as_ref()?;
         let (l1, l10) = (point(&d.base.points, "B", 1)?, point(&d.base.points, "A", 1)?);
         let (l2, l23) = (boom.length?, point(&boom.points, "H", 0)?);
+        let paper = Params::default();
         let p = Params {
             l1,
             l10,
-            l11: l1 - l10,
+            l11: if (l1, l10) == (paper.l1, paper.l10) { paper.l11 } else { l1 - l10 },
             l2,
-            l21: l2 - l23,
+            l21: if (l2, l23) == (paper.l2, paper.l23) { paper.l21 } else { l2 - l23 },
             l22: point(&boom.points, "C", 0)?,
             l23,
             l3: c1.closed_length,

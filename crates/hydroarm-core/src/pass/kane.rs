@@ -28,9 +28,10 @@
 //! and the partials ∂φ/∂d_i by the first line with L̇ → ∂L/∂d_i. The
 //! denominator r × e = σ a b sin γ = −a L sin μ vanishes at a dead point.
 
-use crate::error::{Error, LoopRef, Name, Result, Triangle};
+use crate::error::{Result, Triangle};
+use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
 use crate::model::{Drive, Joint, MassProps, Mechanism, Tri};
-use crate::planar::{cross, heron2, perp, Rot, V2};
+use crate::planar::{cross, perp, Rot, V2};
 
 /// A frame of the arm plane: origin, rotation, and (for K > 0) the partial
 /// derivatives of both in the strokes, their velocity and acceleration.
@@ -159,9 +160,6 @@ pub(crate) struct TriOut<const K: usize> {
     pub cos_mu: f64,
 }
 
-/// Rounding at a domain's edge may push |cos γ| a hair past 1.
-const EDGE: f64 = 1e-12;
-
 /// Closes one triangle (module docs). `Err((L_min, L_max))`: the third
 /// side L is outside the triangle inequality of the two fixed sides.
 #[inline(always)]
@@ -170,16 +168,7 @@ pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p
     let b2 = w.norm_squared();
     let b = b2.sqrt();
     let (a, l) = (t.a, len.l);
-    if !(b > 0.0 && l > 0.0) {
-        return Err(((a - b).abs(), a + b));
-    }
-    let inv_2ab = 0.5 / (a * b);
-    let cg = (a * a + b2 - l * l) * inv_2ab;
-    if !(cg.abs() <= 1.0 + EDGE) {
-        return Err(((a - b).abs(), a + b));
-    }
-    let cg = cg.clamp(-1.0, 1.0);
-    let sg = heron2(a, b, l) * inv_2ab;
+    let (cg, sg, _) = moving_angle(a, b, b2, l)?;
     let inv_b = 1.0 / b;
     let wh = w * inv_b;
     let ur = wh * cg + perp(&wh) * (t.sigma * sg);
@@ -242,12 +231,7 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
     cyl: Option<(&Pt<K>, &mut Frame<K>)>,
 ) -> core::result::Result<FixedOut<K>, (f64, f64)> {
     let (a, b, l) = (t.a, t.b, len.l);
-    let cg = (a * a + b * b - l * l) * t.inv_2ab;
-    if !(l > 0.0 && cg.abs() <= 1.0 + EDGE) {
-        return Err(((a - b).abs(), a + b));
-    }
-    let cg = cg.clamp(-1.0, 1.0);
-    let sg = heron2(a, b, l) * t.inv_2ab;
+    let (cg, sg) = fixed_angle(t, l)?;
     let ur = t.w_hat * cg + perp(&t.w_hat) * (t.sigma * sg);
     let (xc, xs) = (t.x_dir.c, t.x_dir.s);
     let rel = Rot { c: ur[0] * xc + ur[1] * xs, s: ur[1] * xc - ur[0] * xs };
@@ -386,22 +370,6 @@ impl<const K: usize, const L: usize> Swept<K, L> {
     }
 }
 
-/// The error for a loop that cannot close.
-#[cold]
-fn out_of_assembly(j: &Joint, triangle: Triangle, stroke: f64, lmin: f64, lmax: f64) -> Error {
-    let (min, max) = match (triangle, &j.drive) {
-        (Triangle::Coupler, Drive::FourBar { domain, .. }) => *domain,
-        _ => (lmin - j.l0, lmax - j.l0),
-    };
-    Error::OutOfAssembly { lp: j.loop_ref, triangle, stroke: j.coordinate, value: stroke, min, max }
-}
-
-/// The error for a loop inside the dead-point margin.
-#[cold]
-pub(crate) fn dead_point(lp: LoopRef, stroke: Name, stroke_value: f64, triangle: Triangle, sin_mu_abs: f64, margin: f64) -> Error {
-    Error::DeadPoint { lp, triangle, sin_mu_abs, margin, stroke, stroke_value }
-}
-
 /// Runs the pass at strokes `d` (m), rates `dd` (m/s) and accelerations
 /// `ddd` (m/s²) (the last two are read only with `RATES`), visiting every
 /// moving body. With `RATES`, a loop inside the dead-point margin is an
@@ -436,12 +404,7 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
             len.ld = dd.get(k).copied().unwrap_or(0.0);
             len.ldd = ddd.get(k).copied().unwrap_or(0.0);
         }
-        let check = |sin_mu: f64, tri: Triangle| -> Result<()> {
-            if RATES && !(sin_mu.abs() >= m.margin) {
-                return Err(dead_point(j.loop_ref, j.coordinate, stroke, tri, sin_mu.abs(), m.margin));
-            }
-            Ok(())
-        };
+        let check = |sin_mu: f64, tri: Triangle| -> Result<()> { if RATES { check_margin(j, m.margin, stroke, sin_mu, tri) } else { Ok(()) } };
         let want_cyl = V::LOOPS || (V::BODIES && !(j.barrel.massless && j.rod.massless));
         // The barrel's pin, where the cylinder's frame is wanted or the
         // triangle needs it.
@@ -452,13 +415,13 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let (frame, sin_mu, cos_mu, rel, cyl_rel, x) = if t.fixed {
                     let p = if want_cyl { parent.point(&t.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     let f = solve_fixed::<K, RATES>(t, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, Triangle::Cylinder, stroke, lo, hi))?;
+                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
                     let x = if want_cyl { f.frame.point(&t.x) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel, x)
                 } else {
                     let p = p_frame(&out).point(&j.p);
                     let o = parent.point(&t.pivot);
-                    let tri = solve_tri::<K, RATES>(t, &o, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, Triangle::Cylinder, stroke, lo, hi))?;
+                    let tri = solve_tri::<K, RATES>(t, &o, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
                     if want_cyl {
                         cyl = Frame::two_point(&p, &tri.x, false);
                     }
@@ -493,12 +456,12 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let (rframe, sin_r, cos_r, rrel, cyl_rel) = if rocker.fixed {
                     let p = if want_cyl { parent.point(&rocker.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     let f = solve_fixed::<K, RATES>(rocker, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, Triangle::Cylinder, stroke, lo, hi))?;
+                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
                     (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel)
                 } else {
                     let p = p_frame(&out).point(&j.p);
                     let jp = parent.point(&rocker.pivot);
-                    let rk = solve_tri::<K, RATES>(rocker, &jp, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, Triangle::Cylinder, stroke, lo, hi))?;
+                    let rk = solve_tri::<K, RATES>(rocker, &jp, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
                     if want_cyl {
                         cyl = Frame::two_point(&p, &rk.x, false);
                     }
@@ -511,7 +474,7 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let h = rframe.point(&rocker.x);
                 let o = parent.point(&coupler.pivot);
                 let clen = Len { l: *coupler_len, dl: [0.0; K], ld: 0.0, ldd: 0.0 };
-                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen).map_err(|(lo, hi)| out_of_assembly(j, Triangle::Coupler, stroke, lo, hi))?;
+                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Coupler, stroke, lo, hi))?;
                 check(cp.sin_mu, Triangle::Coupler)?;
                 out.links[k] = cp.frame;
                 if V::STATES {

@@ -4,3 +4,4 @@
 //! positions, rates or partials of the chain goes through it.
 
 pub(crate) mod kane;
+pub(crate) mod triangle;
