@@ -6,7 +6,7 @@
 //! rule of the description and that each loop closes over its stroke range.
 
 use crate::coords::MAX_LINKS;
-use crate::description::validate::{bad, compile, Names};
+use crate::description::validate::{bad, compile, explain, finish_warnings, Names};
 use crate::description::{Description, Payload, Warning};
 use crate::error::{Error, Result};
 use crate::mechanism::{Drive, FrameRef, Mechanism};
@@ -68,10 +68,11 @@ impl Arm {
     /// that breaks a rule ([`Error::InvalidDescription`]).
     pub fn from_description(desc: Description) -> Result<Self> {
         let (m, names) = compile(&desc)?;
-        let hydraulics = crate::hydraulics::Hydraulics::compile(&desc)?;
+        let hydraulics = crate::hydraulics::Hydraulics::compile(&desc).map_err(|e| explain(e, &desc))?;
         let mut arm = Arm { m, desc, params: None, names, warnings: Vec::new(), hydraulics };
-        arm.scan_strokes()?;
+        arm.scan_strokes().map_err(|e| explain(e, &arm.desc))?;
         arm.check_mass()?;
+        finish_warnings(&arm.desc, &mut arm.warnings);
         Ok(arm)
     }
 

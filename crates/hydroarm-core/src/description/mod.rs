@@ -16,7 +16,7 @@
 
 pub(crate) mod validate;
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::collections::BTreeMap;
 
 pub use validate::Warning;
@@ -76,6 +76,31 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+// A mass left out and a mass written as 0 are both massless, but only the
+// first may be a slip (a body given a length or a centre of mass and no
+// mass): validation warns about it (docs/model.md §2.5). A written zero is
+// therefore kept as −0.0 (equal to 0.0 in every comparison and every sum),
+// the default left as +0.0; a written zero is written back as 0.0.
+
+/// Deserializes a mass, keeping a written 0 as −0.0.
+fn written_mass<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    let v = f64::deserialize(d)?;
+    Ok(if v == 0.0 { -0.0 } else { v })
+}
+/// Serializes a mass (a written zero as 0.0, not -0.0).
+fn write_mass<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(if *v == 0.0 { 0.0 } else { *v })
+}
+/// A mass that was left out (the default +0.0): not serialized.
+fn unwritten_mass(x: &f64) -> bool {
+    *x == 0.0 && x.is_sign_positive()
+}
+/// Whether a mass was left out of the file (the default), rather than
+/// written, zero or not.
+pub(crate) fn mass_left_out(x: f64) -> bool {
+    unwritten_mass(&x)
+}
+
 /// The slewing base: rotation θ1 about the vertical axis, driven by a
 /// torque.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -103,12 +128,15 @@ fn default_slew_name() -> String {
 /// centre at (length/2, 0), moment m·length²/12 about every axis through
 /// the centre across the rod and 0 about the rod) or `com` with an optional
 /// `inertia` (default zero: a point mass). A body with neither is massless
-/// and must have mass 0.
+/// and must have mass 0. A body with `length` or `com` and no `mass`
+/// loads as massless with a warning (write `mass = 0` to mean it).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Body {
-    /// Mass, kg (≥ 0, default 0).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    /// Mass, kg (≥ 0, default 0; left out with a `length`, `com` or
+    /// `inertia` given, a load-time warning; in code, −0.0 says a massless
+    /// body is meant, as `mass = 0` in a file does).
+    #[serde(default, deserialize_with = "written_mass", serialize_with = "write_mass", skip_serializing_if = "unwritten_mass")]
     pub mass: f64,
     /// Slender-rod length, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -122,9 +150,9 @@ pub struct Body {
 }
 
 impl Body {
-    /// A slender rod.
+    /// A slender rod (its mass counts as given, even 0).
     pub fn rod(mass: f64, length: f64) -> Body {
-        Body { mass, length: Some(length), com: None, inertia: None }
+        Body { mass: if mass == 0.0 { -0.0 } else { mass }, length: Some(length), com: None, inertia: None }
     }
     /// Whether nothing is set (a massless body).
     pub fn is_none(&self) -> bool {
@@ -166,8 +194,8 @@ pub struct Base {
     /// ρ (forward) and h (up). Default (0, 0).
     #[serde(default, skip_serializing_if = "is_origin")]
     pub origin: Point2,
-    /// Mass, kg.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    /// Mass, kg (default 0; see [`Body::mass`] for a mass left out).
+    #[serde(default, deserialize_with = "written_mass", serialize_with = "write_mass", skip_serializing_if = "unwritten_mass")]
     pub mass: f64,
     /// Centre of mass, base frame, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -195,8 +223,8 @@ pub struct Link {
     /// the first), where this link is pinned and where its frame's origin
     /// is.
     pub pivot: String,
-    /// Mass, kg.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    /// Mass, kg (default 0; see [`Body::mass`] for a mass left out).
+    #[serde(default, deserialize_with = "written_mass", serialize_with = "write_mass", skip_serializing_if = "unwritten_mass")]
     pub mass: f64,
     /// Slender-rod length along the link's x axis, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -173,6 +173,10 @@ pub(crate) struct Names {
 /// Resolves and checks a description; returns the mechanism (before the
 /// stroke scans of [`crate::arm`]) and its names.
 pub(crate) fn compile(d: &Description) -> Result<(Mechanism, Names)> {
+    compile_checked(d).map_err(|e| explain(e, d))
+}
+
+fn compile_checked(d: &Description) -> Result<(Mechanism, Names)> {
     check_number("g", d.g, "must be in [0, 1e6] (m/s^2, acting along -h)", (0.0..=MAX_G).contains(&d.g))?;
     let m = d.dead_point_margin;
     check_number("dead_point_margin", m, "must be in [1e-9, 1)", (1e-9..1.0).contains(&m))?;
@@ -343,13 +347,28 @@ pub(crate) fn compile(d: &Description) -> Result<(Mechanism, Names)> {
                 ));
             }
         }
+        // Told as a stroke too long for the cylinder: a stroke range (or a
+        // closed length) copied from a bigger cylinder is the likelier slip
+        // than a barrel and rod both too short. The field stays the rod's
+        // (the flat parameters name it l4, l7), the message starts with the
+        // stroke.
         if let (Some(lb), Some(lr)) = (c.barrel.length, c.rod.length)
             && lb + lr < lmax * (1.0 - 1e-12)
         {
             return Err(bad(
                 f("cylinder.rod.length"),
-                lr,
-                format!("barrel length {lb} + rod length must be >= the longest pin-to-pin length closed_length + stroke[1] = {lmax} m (else the rod leaves the barrel)"),
+                num(lr),
+                format!(
+                    "the stroke range is likely too long for this cylinder: the longest pin-to-pin length closed_length + stroke[1] = {} + {} = {} m \
+                     must be <= barrel length + rod length = {} + {} = {} m, else the rod leaves the barrel: shorten cylinder.stroke (or closed_length), \
+                     or lengthen cylinder.barrel.length or cylinder.rod.length",
+                    num(c.closed_length),
+                    num(hi),
+                    num(lmax),
+                    num(lb),
+                    num(lr),
+                    num(lb + lr)
+                ),
             ));
         }
 
@@ -488,4 +507,175 @@ fn check_triangle([to, from, field]: [&str; 3], pivot: V2, same_link: bool, p: V
         }
     }
     Ok(())
+}
+
+/// Lengths above this, m, are far beyond any hydraulic arm (the largest
+/// cranes reach some 30 m): a description with one most likely has its
+/// lengths in millimetres.
+pub const MAX_PLAUSIBLE_LENGTH: f64 = 100.0;
+
+/// How a link is named in messages: `links[0] (boom)`, the index of the
+/// file's list and the link's own name (docs/model.md counts the base as
+/// link 0, so `links[0]` is link 1).
+pub(crate) fn link_label(d: &Description, i: usize) -> String {
+    match d.links.get(i) {
+        Some(l) if !l.name.is_empty() => format!("links[{i}] ({})", l.name),
+        _ => format!("links[{i}]"),
+    }
+}
+
+/// Every length of a description with its field: points, origins and
+/// centres of mass (each coordinate), slender-rod lengths, closed lengths,
+/// stroke ends, rocker and coupler lengths, m.
+fn lengths(d: &Description) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = Vec::new();
+    let point = |out: &mut Vec<(String, f64)>, field: String, p: &Point2| {
+        for v in p {
+            out.push((field.clone(), *v));
+        }
+    };
+    point(&mut out, "base.origin".into(), &d.base.origin);
+    if let Some(c) = &d.base.com {
+        point(&mut out, "base.com".into(), c);
+    }
+    for (n, p) in &d.base.points {
+        point(&mut out, format!("base.points.{n}"), p);
+    }
+    let body = |out: &mut Vec<(String, f64)>, field: String, b: &Body| {
+        if let Some(len) = b.length {
+            out.push((format!("{field}.length"), len));
+        }
+        if let Some(c) = &b.com {
+            for v in c {
+                out.push((format!("{field}.com"), *v));
+            }
+        }
+    };
+    for (i, l) in d.links.iter().enumerate() {
+        let f = |s: &str| format!("links[{i}].{s}");
+        body(&mut out, format!("links[{i}]"), &l.body());
+        for (n, p) in &l.points {
+            point(&mut out, f(&format!("points.{n}")), p);
+        }
+        let c = &l.cylinder;
+        out.push((f("cylinder.closed_length"), c.closed_length));
+        out.push((f("cylinder.stroke[0]"), c.stroke[0]));
+        out.push((f("cylinder.stroke[1]"), c.stroke[1]));
+        body(&mut out, f("cylinder.barrel"), &c.barrel);
+        body(&mut out, f("cylinder.rod"), &c.rod);
+        if let Some(lk) = &l.linkage {
+            out.push((f("linkage.rocker_length"), lk.rocker_length));
+            out.push((f("linkage.coupler_length"), lk.coupler_length));
+            body(&mut out, f("linkage.rocker"), &lk.rocker);
+            body(&mut out, f("linkage.coupler"), &lk.coupler);
+        }
+    }
+    out
+}
+
+/// The length that suggests the description is in millimetres, if one
+/// does: the largest, where it exceeds [`MAX_PLAUSIBLE_LENGTH`] (an arm far
+/// larger than any hydraulic arm), or exceeds 10 m while some 1000 times
+/// the description's median length (one length in mm among lengths in m).
+pub(crate) fn millimetre_length(d: &Description) -> Option<(String, f64)> {
+    let all = lengths(d);
+    let (field, v) = all.iter().filter(|(_, v)| v.is_finite()).max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?.clone();
+    let mut mags: Vec<f64> = all.iter().map(|(_, v)| v.abs()).filter(|v| v.is_finite() && *v > 0.0).collect();
+    mags.sort_by(f64::total_cmp);
+    let median = mags.get(mags.len() / 2).copied().unwrap_or(0.0);
+    let big = v.abs() > MAX_PLAUSIBLE_LENGTH || (v.abs() > 10.0 && v.abs() > 300.0 * median);
+    big.then_some((field, v))
+}
+
+fn millimetre_words(field: &str, v: f64) -> String {
+    format!("lengths look like millimetres; descriptions are in metres ({field} = {} m; a hydraulic arm is a few metres long)", num(v))
+}
+
+/// A description error told in the user's words: the link's name next to
+/// its index (`links[0] (boom)`), and, where the lengths look like
+/// millimetres, that first (it is the likely cause of a loop that cannot
+/// close or a rod that leaves its barrel).
+pub(crate) fn explain(e: Error, d: &Description) -> Error {
+    match e {
+        Error::InvalidDescription { field, value, mut requirement } => {
+            if let Some((f, v)) = millimetre_length(d)
+                && !requirement.contains("millimetres")
+            {
+                requirement = format!("{}; otherwise: {requirement}", millimetre_words(&f, v));
+            }
+            if let Some(rest) = field.strip_prefix("links[")
+                && let Some((index, _)) = rest.split_once(']')
+                && let Ok(i) = index.parse::<usize>()
+                && i < d.links.len()
+            {
+                let label = link_label(d, i);
+                if !requirement.contains(&label) {
+                    requirement = format!("{requirement} [{label}: link {} counting the base as link 0]", i + 1);
+                }
+            }
+            Error::InvalidDescription { field, value, requirement }
+        }
+        e => e,
+    }
+}
+
+/// The warnings of an arm built from `d`: the link named in each one that
+/// is about a link (as in [`explain`]), then the description's own
+/// ([`warnings`]).
+pub(crate) fn finish_warnings(d: &Description, ws: &mut Vec<Warning>) {
+    for w in ws.iter_mut() {
+        if let Some(rest) = w.field.strip_prefix("links[")
+            && let Some((index, _)) = rest.split_once(']')
+            && let Ok(i) = index.parse::<usize>()
+            && i < d.links.len()
+        {
+            let label = link_label(d, i);
+            if !w.message.contains(&label) {
+                w.message = format!("{} [{label}: link {} counting the base as link 0]", w.message, i + 1);
+            }
+        }
+    }
+    ws.extend(warnings(d));
+}
+
+/// What a valid description may still get wrong, found at load time
+/// (docs/model.md §2.5): a body given a length, centre of mass or inertia
+/// but no mass (it loads as massless; `mass = 0` written says that is
+/// meant), and lengths that look like millimetres.
+pub(crate) fn warnings(d: &Description) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let mut massless = |field: String, who: String, mass: f64, length: Option<f64>, com: bool, inertia: bool| {
+        if !super::mass_left_out(mass) {
+            return;
+        }
+        let given: Vec<&str> = [(length.is_some(), "length"), (com, "com"), (inertia, "inertia")].into_iter().filter(|(g, _)| *g).map(|(_, n)| n).collect();
+        if given.is_empty() {
+            return;
+        }
+        out.push(Warning {
+            field: format!("{field}.mass"),
+            message: format!(
+                "{who} gives {} but no mass: it loads as massless (write mass = 0 if that is meant)",
+                given.join(" and ")
+            ),
+        });
+    };
+    massless("base".into(), "base".into(), d.base.mass, None, d.base.com.is_some(), d.base.inertia.is_some());
+    for (i, l) in d.links.iter().enumerate() {
+        let label = link_label(d, i);
+        massless(format!("links[{i}]"), label.clone(), l.mass, l.length, l.com.is_some(), l.inertia.is_some());
+        let mut part = |field: &str, b: &Body| {
+            massless(format!("links[{i}].{field}"), format!("{label}.{field}"), b.mass, b.length, b.com.is_some(), b.inertia.is_some());
+        };
+        part("cylinder.barrel", &l.cylinder.barrel);
+        part("cylinder.rod", &l.cylinder.rod);
+        if let Some(lk) = &l.linkage {
+            part("linkage.rocker", &lk.rocker);
+            part("linkage.coupler", &lk.coupler);
+        }
+    }
+    if let Some((field, v)) = millimetre_length(d) {
+        out.push(Warning { field, message: millimetre_words("this length", v) });
+    }
+    out
 }
