@@ -18,11 +18,16 @@ my-hoan-2019, the default; compact-excavator; patu-655-crane) or a ``.toml``
 ``--params FILE`` is the same for a file. ``--arm`` may also come before the
 command. CSV columns are named from the arm's coordinates with their units
 (``theta1_rad, d4_m, d7_m`` for the paper's arm, ``slew_rad,
-boom_cylinder_m, …`` for others).
+boom_cylinder_m, …`` for others). Input CSV columns are read by their
+header's names, in any order (:mod:`hydroarm.csv_input`), or, without a
+header, by position in the order each command's help gives.
 
 Every number comes from the native module. Errors are reported on stderr as
 ``hydroarm <command>: error: …`` with exit status 1 (bad input data, a state
-the arm cannot take) or 2 (bad command line).
+the arm cannot take) or 2 (bad command line: an unknown option, a value out
+of range, the wrong count of numbers); 3 is a defect of hydroarm's (reported
+without a traceback). An arm file's warnings (a body with no mass, lengths
+that look like millimetres) go to stderr as ``hydroarm <command>: warning: …``.
 """
 
 from __future__ import annotations
@@ -44,6 +49,7 @@ PROG = "hydroarm"
 
 
 from .analysis import MissingApiError
+from .csv_input import Column, CsvError, Table, map_columns, parse_table
 
 
 class CliError(Exception):
@@ -83,6 +89,11 @@ def _load_arm(args: argparse.Namespace) -> ArmChoice:
     if opt == "--params" or os.path.exists(spec) or os.path.splitext(spec)[1].lower() in (".toml", ".json"):
         arm = hydroarm.Arm.from_file(spec)  # FileNotFoundError: "no such file"
         kind = "parameter file" if opt == "--params" else "file"
+        # what the file may get wrong without being invalid (a body with no
+        # mass, lengths in mm): said once, on stderr, before any result
+        err = getattr(args, "stderr_stream", None)
+        for w in arm.warnings if err is not None else ():
+            err.write(f"{PROG} {args.command}: warning: {base}: {w}\n")
         return ArmChoice(arm, f"the {kind} `{base}`", f"{opt} {base}")
     close = difflib.get_close_matches(spec, hydroarm.PRESETS, n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
@@ -157,11 +168,11 @@ def _open_in(path: Optional[str], stdin: TextIO) -> Tuple[TextIO, str, bool]:
 
 
 def read_table(path: Optional[str], stdin: TextIO, widths: Sequence[int],
-               what: str = "", shown: Optional[Sequence[int]] = None) -> Tuple[Optional[List[str]], np.ndarray]:
-    """Reads a numeric CSV (comma, semicolon or whitespace separated; ``#``
-    comments; an optional header row) whose rows have one of ``widths``
-    columns (the error names ``shown`` of them, by default all, and ``what``
-    they are)."""
+               what: str = "", shown: Optional[Sequence[int]] = None) -> Table:
+    """Reads a numeric CSV (:mod:`hydroarm.csv_input`: comma, semicolon, tab
+    or blank separated; ``#`` comments; an optional header row) whose rows
+    have one of ``widths`` columns (the error names ``shown`` of them, by
+    default all, and ``what`` they are)."""
     f, name, close = _open_in(path, stdin)
     try:
         try:
@@ -171,42 +182,47 @@ def read_table(path: Optional[str], stdin: TextIO, widths: Sequence[int],
     finally:
         if close:
             f.close()
-    header: Optional[List[str]] = None
-    rows: List[List[float]] = []
-    for lineno, line in enumerate(text.splitlines(), 1):
-        s = line.split("#", 1)[0].strip()
-        if not s:
-            continue
-        cells = [c.strip() for c in s.replace(";", ",").replace("\t", ",").split(",")] if ("," in s or ";" in s or "\t" in s) else s.split()
-        try:
-            vals = [float(c) for c in cells]
-        except ValueError:
-            if header is None and not rows:
-                header = cells
-                continue
-            raise CliError(f"{name} line {lineno}: not a row of numbers: {line.strip()!r}") from None
-        if not all(math.isfinite(v) for v in vals):
-            raise CliError(f"{name} line {lineno}: NaN or infinite value")
-        rows.append(vals)
-    if not rows:
-        raise CliError(f"{name}: no data rows")
-    w = {len(r) for r in rows}
-    if len(w) != 1:
-        raise CliError(f"{name}: rows have different numbers of columns ({', '.join(map(str, sorted(w)))})")
-    width = w.pop()
+    try:
+        table = parse_table(text, name)
+    except CsvError as e:
+        raise CliError(str(e)) from None
+    width = table.data.shape[1]
     if width not in widths:
         want = " or ".join(str(x) for x in (widths if shown is None else shown))
-        raise CliError(f"{name}: expected {want} columns per row{f' ({what})' if what else ''}, got {width}")
-    if header is not None and len(header) != width:
-        raise CliError(f"{name}: the header has {len(header)} columns, the rows {width}")
-    return header, np.array(rows, dtype=float)
+        raise CliError(f"{name}: expected {want} columns per row{f' ({what})' if what else ''}, got {width} "
+                       f"(columns separated by {table.separator})")
+    return table
 
 
-def _write_table(out: Optional[str], stdout: TextIO, header: Sequence[str], data: np.ndarray) -> None:
+def _columns_by_name(table: Table, columns: Sequence[Column], what: str) -> List[Optional[int]]:
+    """The column of each of ``columns`` in a headed ``table`` (CliError naming the expected ones)."""
+    try:
+        return map_columns(table, columns, what)
+    except CsvError as e:
+        raise CliError(str(e)) from None
+
+
+def _q_columns(arm: Any, order: int = 0) -> List[Column]:
+    """The columns of q (``order`` 0), its rates (1) or accelerations (2), named as the output names them."""
+    from .analysis import coordinate_units
+
+    out = []
+    for name, unit in zip(arm.coordinate_names, coordinate_units(arm)):
+        if order == 0:
+            out.append(Column(name, unit))
+        else:
+            word, tail = ("dot", "_per_s") if order == 1 else ("ddot", "_per_s2")
+            out.append(Column(f"{name}{'' if name[-1:].isdigit() else '_'}{word}", unit + tail))
+    return out
+
+
+def _write_table(out: Optional[str], stdout: TextIO, header: Sequence[str], data: np.ndarray,
+                 status: Optional[Sequence[str]] = None) -> None:
+    """Writes a headed CSV; ``status``: a last, text column (one entry per row)."""
     buf = io.StringIO()
     buf.write(",".join(header) + "\n")
-    for row in np.atleast_2d(data):
-        buf.write(",".join("%.15g" % v for v in row) + "\n")
+    for i, row in enumerate(np.atleast_2d(data) if len(data) else []):
+        buf.write(",".join("%.15g" % v for v in row) + ("" if status is None else "," + status[i]) + "\n")
     if out is None or out == "-":
         stdout.write(buf.getvalue())
     else:
@@ -323,47 +339,117 @@ def _summary(res: Any, out: str, wall: float) -> str:
 
 
 def _ik_layout(arm: Any, header: Optional[List[str]], width: int) -> Tuple[bool, bool]:
-    """(has t, has pitch) of an ik input of ``width`` columns."""
-    first = (header[0].strip().lower() if header else "")
-    last = (header[-1].strip().lower() if header else "")
+    """(has t, has pitch) of a header-less ik input of ``width`` columns."""
     if arm.links < 3:
-        if last.startswith("pitch"):
-            raise CliError(f"a pitch column is for arms of three or more links; {arm.name} has {arm.links} "
-                           "(its tool's pitch follows from the point)")
         return width == 4, False
     if width == 5:
         return True, True
-    if width == 4:
-        is_t = first in ("t", "t_s", "time", "time_s")
-        return is_t, not is_t
-    return False, False
+    return False, width == 4
+
+
+_TIME = Column("t", "s", ("time",), optional=True)
+
+
+def _ik_input(arm: Any, table: Table) -> Tuple[Optional[np.ndarray], np.ndarray, Optional[np.ndarray]]:
+    """(t or None, the points (N, 3), the pitches or None) of an ik input: by
+    the header's names, else by position (t,x,y,z[,pitch])."""
+    data = table.data
+    if table.header is None:
+        has_t, has_pitch = _ik_layout(arm, None, data.shape[1])
+        t = data[:, 0] if has_t else None
+        P = data[:, 1:4] if has_t else data[:, 0:3]
+        return t, P, (data[:, -1] if has_pitch else None)
+    if arm.links < 3 and any(c.strip().lower().startswith("pitch") for c in table.header):
+        raise CliError(f"{table.name}: a pitch column is for arms of three or more links; {arm.name} has "
+                       f"{arm.links} (its tool's pitch follows from the point)")
+    cols = [_TIME, Column("x", "m"), Column("y", "m"), Column("z", "m")]
+    if arm.links >= 3:
+        cols.append(Column("pitch", "rad", optional=True))
+    idx = _columns_by_name(table, cols, f"an ik input of {arm.name}")
+    t = None if idx[0] is None else data[:, idx[0]]
+    P = data[:, idx[1:4]]
+    pitch = data[:, idx[4]] if len(idx) > 4 and idx[4] is not None else None
+    return t, P, pitch
+
+
+def _unreachable(arm: Any, e: Exception, i: int, line: int, p: np.ndarray) -> str:
+    """One unreachable point in the user's words: point and line counted
+    from 1, the arm's own tool point named."""
+    msg = str(e)
+    why = msg.split("is unreachable: ", 1)[1] if "is unreachable: " in msg else msg
+    return (f"point {i + 1} (line {line}): target {arm.tool_name} = ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) m "
+            f"is unreachable: {why}")
+
+
+def _ik_rows(arm: Any, P: np.ndarray, pitch: Optional[np.ndarray]) -> Tuple[np.ndarray, List[Optional[Exception]]]:
+    """q along the path (Arm.ik_path), NaN at the points it cannot reach, and
+    each point's error (None where solved): after a point it cannot reach the
+    path goes on from the last point it reached."""
+    import hydroarm
+
+    N = len(P)
+    Q = np.full((N, arm.n), np.nan)
+    errors: List[Optional[Exception]] = [None] * N
+    start, q0 = 0, None
+    while start < N:
+        pit = None if pitch is None else pitch[start:]
+        try:
+            Q[start:] = np.atleast_2d(arm.ik_path(P[start:], q0=q0, pitches=pit))
+            break
+        except hydroarm.ReachError as e:
+            j = getattr(e, "index", None)
+            if not isinstance(j, (int, np.integer)) or not 0 <= j < N - start:
+                raise
+            j = int(j)
+            if j > 0:  # the points before it, on the same branch as before
+                Q[start:start + j] = np.atleast_2d(arm.ik_path(
+                    P[start:start + j], q0=q0, pitches=None if pitch is None else pitch[start:start + j]))
+                q0 = Q[start + j - 1]
+            errors[start + j] = e
+            start += j + 1
+    return Q, errors
 
 
 def cmd_ik(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    import hydroarm
     from .analysis import coordinate_columns
 
     arm = _load_arm(args).arm
     widths = (3, 4, 5) if arm.links >= 3 else (3, 4)
     what = "x,y,z or t,x,y,z" + (" or x,y,z,pitch or t,x,y,z,pitch" if arm.links >= 3 else "")
-    header, data = read_table(args.input, sys.stdin if args.stdin is None else args.stdin, widths, what)
-    has_t, has_pitch = _ik_layout(arm, header, data.shape[1])
-    lead = ["t_s"] if has_t else []
-    P = data[:, 1:4] if has_t else data[:, 0:3]
-    pitch = data[:, -1] if has_pitch else None
-    given = lead + ["x_m", "y_m", "z_m"] + (["pitch_rad"] if has_pitch else [])
+    table = read_table(args.input, sys.stdin if args.stdin is None else args.stdin, widths, what)
+    t, P, pitch = _ik_input(arm, table)
+    lines = table.lines
+    given = (["t_s"] if t is not None else []) + ["x_m", "y_m", "z_m"] + (["pitch_rad"] if pitch is not None else [])
+    data = np.column_stack([c for c in (t, P, pitch) if c is not None])
     qcols = coordinate_columns(arm)
     if args.all:
         rows = []
         for i, p in enumerate(P):
-            sols = np.atleast_2d(arm.ik(p) if pitch is None else arm.ik(p, pitch=float(pitch[i])))
+            try:
+                sols = np.atleast_2d(arm.ik(p) if pitch is None else arm.ik(p, pitch=float(pitch[i])))
+            except hydroarm.ReachError as e:
+                raise CliError(_unreachable(arm, e, i, int(lines[i]), p)) from None
             for k, q in enumerate(sols):
-                rows.append([i, k] + list(data[i]) + list(q))
+                rows.append([i + 1, k + 1] + list(data[i]) + list(q))
         hdr = ["point", "solution"] + given + qcols
         _write_table(args.output, stdout, hdr, np.array(rows, dtype=float).reshape(-1, len(hdr)))
-    else:
-        Q = np.atleast_2d(arm.ik_path(P, pitches=pitch))
-        _write_table(args.output, stdout, given + qcols, np.column_stack([data, Q]))
-    return 0
+        return 0
+    Q, errors = _ik_rows(arm, P, pitch)
+    failed = [i for i, e in enumerate(errors) if e is not None]
+    keep = [i for i in range(len(P)) if not (args.skip_failed and errors[i] is not None)]
+    status = [("ok" if errors[i] is None else str(getattr(errors[i], "reason", None) or "unreachable")) for i in keep]
+    _write_table(args.output, stdout, given + qcols + ["status"], np.column_stack([data, Q])[keep], status=status)
+    if not failed:
+        return 0
+    kind = "skipped" if args.skip_failed else "error"
+    for i in failed[:20]:
+        stderr.write(f"{PROG} ik: {kind}: {_unreachable(arm, errors[i], i, int(lines[i]), P[i])}\n")
+    if len(failed) > 20:
+        stderr.write(f"{PROG} ik: ... and {len(failed) - 20} more\n")
+    done = "left out of the output" if args.skip_failed else "written with q = nan and their status"
+    stderr.write(f"{PROG} ik: {len(failed)} of {len(P)} points unreachable ({done})\n")
+    return 0 if args.skip_failed else 1
 
 
 def cmd_id(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
@@ -381,8 +467,15 @@ def cmd_id(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     else:
         what = f"q, qd, qdd: {n} numbers each" + ("; or t on the paper's path" if on_paper else "")
         # one column t is the paper's path: read it for any arm, to say so below
-        _, data = read_table(args.input, sys.stdin if args.stdin is None else args.stdin, (1, 3 * n), what,
-                             shown=None if on_paper else (3 * n,))
+        table = read_table(args.input, sys.stdin if args.stdin is None else args.stdin, (1, 3 * n), what,
+                           shown=None if on_paper else (3 * n,))
+        data = table.data
+        if table.header is not None:
+            if data.shape[1] == 1 and 3 * n != 1:
+                _columns_by_name(table, [Column("t", "s", ("time",))], "the paper's path")
+            else:
+                cols = _q_columns(arm, 0) + _q_columns(arm, 1) + _q_columns(arm, 2)
+                data = data[:, _columns_by_name(table, cols, f"an id input of {arm.name}")]
     tau_cols = force_columns(arm)
     if data.shape[1] == 1 and 3 * n != 1:
         if not on_paper:
@@ -420,7 +513,8 @@ def _tau_profile(spec: Optional[str], arm: Any) -> Tuple[Any, str]:
     try:
         v = _floats(spec, arm.n, "--tau")
     except argparse.ArgumentTypeError as e:
-        raise CliError(f"{e} ({', '.join(arm.coordinate_names)}); or use --tau "
+        # a bad command line, as a wrong-length --q0: exit status 2
+        raise UsageError(f"{e} ({', '.join(arm.coordinate_names)}); or use --tau "
                        + ("paper, " if on_paper else "") + "zero or hold") from None
     return v, f"constant forces {tuple(v.tolist())}"
 
@@ -495,14 +589,62 @@ def cmd_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
 
 
 def cmd_params(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
-    arm = _load_arm(args).arm
-    desc = bool(args.as_description)
-    if args.output is None or args.output == "-":
-        text = arm.to_json(as_description=desc) if args.json else arm.to_toml(as_description=desc)
-        stdout.write(text if text.endswith("\n") else text + "\n")
+    import hydroarm
+
+    choice = _load_arm(args)
+    arm = choice.arm
+    desc = bool(args.as_description) or arm.params is None
+    to_stdout = args.output is None or args.output == "-"
+    as_json = args.json if to_stdout else os.path.splitext(args.output)[1].lower() == ".json"
+    preset = choice.option.split(" ", 1)[1] if choice.option.startswith("--arm ") else None
+    if preset not in hydroarm.PRESETS:
+        preset = None
+    if preset is not None and desc and not as_json:
+        # a preset's description as shipped: its sources and assumptions
+        # are in the file's comments, which its `source` points to
+        text = hydroarm.presets.text(preset)
+    elif to_stdout or preset is not None:
+        text = arm.to_json(as_description=desc) if as_json else arm.to_toml(as_description=desc)
+        if preset is not None:  # JSON has no comments: point to the shipped file
+            text = text.replace("see the comments of this file",
+                                f"see the comments of the preset's TOML file: hydroarm params --arm {preset}")
     else:
         arm.to_file(args.output, as_description=desc)
+        return 0
+    text = text if text.endswith("\n") else text + "\n"
+    if to_stdout:
+        stdout.write(text)
+        return 0
+    try:
+        with open(args.output, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+    except OSError as e:
+        raise CliError(f"cannot write {args.output}: {e.strerror}") from None
     return 0
+
+
+#: The most grid states ``workspace --samples`` may ask for: some 70 times
+#: the default (about 30 000), a few hundred MB.
+MAX_WORKSPACE_STATES = 2_000_000
+#: Bytes per grid state the workspace holds at its peak: the strokes, q, the
+#: tool point and the closure and envelope work arrays, 8-byte floats (an
+#: estimate, measured within a factor 2 on the presets).
+WORKSPACE_BYTES_PER_STATE = 400
+
+
+def _check_workspace_size(arm: Any, samples: Optional[int]) -> None:
+    """Refuses a --samples whose grid (samples ** strokes states) would not fit, before allocating it."""
+    if samples is None:
+        return
+    k = arm.links
+    states = float(samples) ** k
+    if states <= MAX_WORKSPACE_STATES:
+        return
+    most = int(math.floor(MAX_WORKSPACE_STATES ** (1.0 / k) + 1e-9))
+    gb = states * WORKSPACE_BYTES_PER_STATE / 1e9
+    raise UsageError(f"--samples {samples}: {samples}^{k} = {states:.3g} grid states for the {k} strokes of "
+                     f"{arm.name} would need about {gb:.3g} GB of memory; at most {most} per stroke for this arm "
+                     f"({MAX_WORKSPACE_STATES:.0e} states)")
 
 
 def cmd_workspace(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
@@ -514,6 +656,7 @@ def cmd_workspace(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> i
     arm = choice.arm
     _out_dir(args.out)
     require_matplotlib()  # the envelope's triangulation is matplotlib's, too
+    _check_workspace_size(arm, args.samples)
     ws = analysis.workspace(arm, samples=args.samples)
     _make_dir(args.out)
     files = [os.path.basename(p) for p in report.write_workspace(ws, arm, args.out)]
@@ -548,28 +691,22 @@ def cmd_workspace(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> i
 
 def read_trajectory(path: str, arm: Any, stdin: TextIO) -> Tuple[np.ndarray, np.ndarray]:
     """Reads a trajectory CSV: ``t, <coordinate names...>`` (the header is
-    optional; its names may carry units: ``t_s``, ``slew_rad``, …), times
+    optional, its names in any order and they may carry units: ``t_s``,
+    ``slew_rad``, …; without one the columns are in that order), times
     strictly increasing. Returns ``(t (N,), q (N, n))``."""
-    from .analysis import coordinate_columns
-
     names = list(arm.coordinate_names)
-    cols = coordinate_columns(arm)
-    header, data = read_table(path, stdin, (arm.n + 1,), "t, " + ", ".join(names))
-    fname = "<stdin>" if path in (None, "-") else os.path.basename(path)
-    if header is not None:
-        h = [c.strip() for c in header]
-        if h[0].lower() not in ("t", "t_s", "time", "time_s"):
-            raise CliError(f"{fname}: column 1 is {h[0]!r}; the first column must be the time t (or t_s)")
-        for i, (got, name, col) in enumerate(zip(h[1:], names, cols), 2):
-            if got not in (name, col):
-                raise CliError(f"{fname}: column {i} is {got!r}; expected {name!r} (or {col!r}): the header of a "
-                               f"trajectory of {arm.name} is t, {', '.join(names)}")
+    table = read_table(path, stdin, (arm.n + 1,), "t, " + ", ".join(names))
+    fname = table.name
+    data = table.data
+    if table.header is not None:
+        cols = [Column("t", "s", ("time",))] + _q_columns(arm, 0)
+        data = data[:, _columns_by_name(table, cols, f"a trajectory of {arm.name}")]
     t = data[:, 0]
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if len(bad):
         i = int(bad[0]) + 1
-        raise CliError(f"{fname}: the times must increase strictly; data row {i + 1} has t = {t[i]:g} s after "
-                       f"t = {t[i - 1]:g} s")
+        raise CliError(f"{fname}: the times must increase strictly; line {int(table.lines[i])} has t = {t[i]:g} s "
+                       f"after t = {t[i - 1]:g} s")
     if len(t) < 4:
         raise CliError(f"{fname}: a trajectory needs at least 4 times, got {len(t)}")
     return t, data[:, 1:]
@@ -687,21 +824,32 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_paper)
 
     sp = sub.add_parser("ik", help="inverse kinematics: CSV of x,y,z (m) in, q out",
-                        description="Reads tool-point positions, one per row: x,y,z (m), or t,x,y,z; for an arm of "
-                        "three or more links also x,y,z,pitch or t,x,y,z,pitch (the tool's pitch, rad; with four "
-                        "columns a header whose first name is t or t_s says t,x,y,z). A header row is optional. "
-                        "Rows are taken as a path: the solution follows one continuous branch (Arm.ik_path). "
-                        "With --all, every solution of every point (Arm.ik). Writes q in the arm's coordinates.")
+                        description="Reads tool-point positions, one per row, under a header that names the "
+                        "columns, in any order, units allowed: x, y, z (m; or x_m, y_m, z_m), optionally t (s) and, "
+                        "for an arm of three or more links, pitch (the tool's pitch, rad). Without a header the "
+                        "columns are taken by position: x,y,z or t,x,y,z, and for three or more links also "
+                        "x,y,z,pitch (four columns) or t,x,y,z,pitch. Rows are taken as a path: the solution "
+                        "follows one continuous branch (Arm.ik_path). Writes every row with q in the arm's "
+                        "coordinates and a last column status: ok, or why the point cannot be reached (q is then "
+                        "nan, the point is reported on stderr with its line, and the exit status is 1; or "
+                        "--skip-failed). With --all, every solution of every point (Arm.ik).")
     sp.add_argument("input", nargs="?", metavar="IN.csv", help="input CSV (default or '-': stdin)")
     sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
     common(sp)
-    sp.add_argument("--all", action="store_true", help="every solution of each point, with point and solution indices")
+    sp.add_argument("--all", action="store_true", help="every solution of each point, with point and solution "
+                    "numbers (from 1, as the points' error messages count them)")
+    sp.add_argument("--skip-failed", action="store_true",
+                    help="leave the points it cannot reach out of the output (they are reported on stderr with "
+                    "their line numbers) and exit 0")
     sp.set_defaults(func=cmd_ik)
 
     sp = sub.add_parser("id", help="inverse dynamics: CSV of q,qd,qdd (or t, paper's path) in, forces out",
                         description="Reads rows of 3n columns: q, its rates, its accelerations (rad, m, rad/s, m/s, "
-                        "rad/s^2, m/s^2; n = the arm's coordinates); for the paper's arm also rows of one column t "
-                        "(s): its path theta1 = pi t/18, d4 = 0.1 + 0.005 t, d7 = 0.1 + 0.02 t at those times. "
+                        "rad/s^2, m/s^2; n = the arm's coordinates), under a header that names them as the output "
+                        "does (theta1_rad, d4_m, ..., theta1dot_rad_per_s, ..., theta1ddot_rad_per_s2, ...; units "
+                        "optional; any order) or, without a header, in that order; for the paper's arm also rows "
+                        "of one column t (s): its path theta1 = pi t/18, d4 = 0.1 + 0.005 t, d7 = 0.1 + 0.02 t at "
+                        "those times. "
                         "Writes the forces: the slew torque (N m) and each cylinder's force (N).")
     sp.add_argument("input", nargs="?", metavar="IN.csv", help="input CSV (default or '-': stdin)")
     sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
@@ -758,10 +906,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("hydraulics", help="pressures, flows and power along a trajectory (meter-in)",
                         description="Hydraulic inverse dynamics (Arm.hydraulic_inverse_dynamics, docs/model.md §10.3) "
                         "along a trajectory: a CSV with the header t, <coordinate names> (q at each time; names may "
-                        "carry units, t_s, slew_rad, ...); its rates and accelerations come from the not-a-knot cubic "
-                        "spline through the samples (or --derivatives central). Without --trajectory, the arm's "
+                        "carry units, t_s, slew_rad, ...; any order; without a header, in that order); its rates and "
+                        "accelerations come from the not-a-knot cubic spline through the samples (or --derivatives central). Without --trajectory, the arm's "
                         "built-in trajectory: the paper's path for the paper's arm; for another arm a quintic "
-                        "rest-to-rest move of each stroke from 30 %% to 70 %% of its travel and the slew from 0 to "
+                        "rest-to-rest move of each stroke from 30 % to 70 % of its travel and the slew from 0 to "
                         "0.5 rad over 4 s (written to trajectory.csv). Writes hydraulics.csv, summary.csv, "
                         "summary.md and hydraulics.png. States over a relief pressure are reported, not refused.")
     sp.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder (created if missing)")
@@ -788,6 +936,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the arm's description (links, pins, cylinders, ...) even for the paper's arm")
     sp.add_argument("--output", "-o", metavar="FILE", help="write to FILE (.toml or .json by extension)")
     sp.set_defaults(func=cmd_params)
+    p.commands = dict(sub.choices)  # type: ignore[attr-defined]  # for the usage of a command given a bad option
     return p
 
 
@@ -798,9 +947,11 @@ def main(argv: Optional[Sequence[str]] = None, *, stdin: Optional[TextIO] = None
     stderr = sys.stderr if stderr is None else stderr
     parser = build_parser()
     try:
-        args = parser.parse_args(None if argv is None else list(argv))
+        args, extra = parser.parse_known_args(None if argv is None else list(argv))
     except SystemExit as e:  # --help, usage errors
         return int(e.code) if isinstance(e.code, int) else (0 if e.code is None else 2)
+    if extra:
+        return _unknown_arguments(parser, args, extra, stderr)
     if args.version:
         from . import __version__
 
@@ -810,11 +961,17 @@ def main(argv: Optional[Sequence[str]] = None, *, stdin: Optional[TextIO] = None
         parser.print_help(stderr)
         return 2
     args.stdin = stdin
+    args.stderr_stream = stderr
     try:
         return int(args.func(args, stdout, stderr) or 0)
     except KeyboardInterrupt:
         stderr.write(f"{PROG} {args.command}: interrupted\n")
         return 130
+    except MemoryError:
+        # numpy's _ArrayMemoryError is one: a size no option bound foresaw
+        stderr.write(f"{PROG} {args.command}: error: out of memory: the run asks for more memory than this "
+                     "machine has (fewer --samples, or a shorter input)\n")
+        return 1
     except (CliError, ValueError, OSError, ImportError, MissingApiError) as e:
         # hydroarm's exceptions are ValueError subclasses; FileNotFoundError etc. are OSError
         msg = str(e) or type(e).__name__
@@ -825,6 +982,26 @@ def main(argv: Optional[Sequence[str]] = None, *, stdin: Optional[TextIO] = None
             msg = f"{stage}: {type(e).__name__}: {msg}"
         stderr.write(f"{PROG} {args.command}: error: {msg}\n")
         return 2 if isinstance(e, UsageError) else 1
+    except Exception as e:  # a defect of hydroarm's: still no traceback for the user
+        stderr.write(f"{PROG} {args.command}: internal error: {type(e).__name__}: {e} (please report it, with the "
+                     "command line)\n")
+        return 3
+
+
+def _unknown_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace, extra: Sequence[str],
+                       stderr: TextIO) -> int:
+    """An argument no parser takes: the usage of the command it was given to
+    and the closest option of that command (exit status 2)."""
+    sp = parser.commands.get(args.command) if args.command else None
+    target = sp or parser
+    options = [o for a in target._actions for o in a.option_strings]
+    word = next((x for x in extra if x.startswith("-")), extra[0])
+    close = difflib.get_close_matches(word.split("=", 1)[0], options, n=1, cutoff=0.5)
+    hint = f"; did you mean {close[0]}?" if close else f"; {args.command or PROG} takes {', '.join(options)}"
+    target.print_usage(stderr)
+    where = f"{PROG} {args.command}" if args.command else PROG
+    stderr.write(f"{where}: error: unrecognized argument{'s' if len(extra) > 1 else ''} {' '.join(extra)}{hint}\n")
+    return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

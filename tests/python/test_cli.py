@@ -1,8 +1,8 @@
-"""The `hydroarm` command line: `hydroarm paper` reproduces the paper (issue 6).
+"""The `hydroarm` command line: `hydroarm paper` reproduces the paper.
 
 One run of `hydroarm paper` into a temporary folder serves most tests; the
 files it writes are checked against the library and against fixed values of
-MODEL.md.
+docs/model.md.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ except ImportError:
 needs_mpl = pytest.mark.skipif(not HAVE_MPL, reason="matplotlib is not installed (pip install 'hydroarm[figures]')")
 FIG_ARGS = () if HAVE_MPL else ("--no-figures",)
 
-E0 = (-0.43125, 0.0, 1.3136151)  # MODEL.md §6: E at t = 0 on the paper's path
-HOLDING = (0.0, 1194.2755, 1029.2349)  # MODEL.md §6: holding forces at q = (0, 0.1, 0.1)
-T_DEAD = 0.386  # MODEL.md §6: loop 2 reaches the dead-point margin
+E0 = (-0.43125, 0.0, 1.3136151)  # docs/model.md §6.2: E at t = 0 on the paper's path
+HOLDING = (0.0, 1194.2755, 1029.2349)  # docs/model.md §6.2: holding forces at q = (0, 0.1, 0.1)
+T_DEAD = 0.386  # docs/model.md §9.2: loop 2 reaches the dead-point margin
 
 
 def run_cli(*argv: str, stdin: str = ""):
@@ -162,7 +162,7 @@ def test_ik_csvs_recover_the_inputs(paper_run):
     np.testing.assert_allclose(d6[[0, -1], 1], z[:, 0], atol=1e-8)
     np.testing.assert_allclose(d6[[0, -1], 2], z[:, 2], atol=1e-8)
     assert d6[0, 1] == pytest.approx(0.0, abs=1e-9)
-    assert d6[0, 4] == pytest.approx(149.246, abs=1e-3)  # theta5 in deg, MODEL.md §3
+    assert d6[0, 4] == pytest.approx(149.246, abs=1e-3)  # theta5 in deg, docs/model.md §3
 
 
 def test_configuration_csvs(paper_run):
@@ -342,8 +342,9 @@ def test_ik_subcommand():
     rc, out, err = run_cli("ik", stdin=text)
     assert rc == 0, err
     header, body = out.splitlines()[0].split(","), out.splitlines()[1:]
-    assert header == ["x_m", "y_m", "z_m", "theta1_rad", "d4_m", "d7_m"]
-    q = np.array([[float(v) for v in row.split(",")] for row in body])[:, 3:]
+    assert header == ["x_m", "y_m", "z_m", "theta1_rad", "d4_m", "d7_m", "status"]
+    assert all(row.split(",")[-1] == "ok" for row in body)
+    q = np.array([[float(v) for v in row.split(",")[:-1]] for row in body])[:, 3:]
     np.testing.assert_allclose(q, paper.fk_inputs(t)[0], atol=1e-9)
     rc, out, err = run_cli("ik", "--all", stdin=text)
     assert rc == 0, err
@@ -428,8 +429,8 @@ def test_params_subcommand(tmp_path):
         (["id"], "nan\n", 1, "NaN"),
         (["simulate", "--q0", "1,2"], "", 2, "--q0"),
         (["simulate", "--t-end", "-1"], "", 2, "positive"),
-        (["simulate", "--tau", "bogus"], "", 1, "--tau"),  # 'zero' and 'hold' are profiles now
-        (["simulate", "--tau", "1,2"], "", 1, "--tau needs 3"),
+        (["simulate", "--tau", "bogus"], "", 2, "--tau"),  # 'zero' and 'hold' are profiles now
+        (["simulate", "--tau", "1,2"], "", 2, "--tau needs 3"),  # a bad command line, as --q0 1,2
         (["bogus"], "", 2, "invalid choice"),
         ([], "", 2, "usage"),
     ],

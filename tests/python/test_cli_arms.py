@@ -39,7 +39,11 @@ def run_cli(*argv: str, stdin: str = ""):
 
 def table(text: str):
     rows = list(csv.reader(io.StringIO(text)))
-    return rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    header, body = rows[0], rows[1:]
+    if header[-1:] == ["status"]:  # ik's last, text column: every point solved here
+        assert all(r[-1] == "ok" for r in body), body
+        header, body = header[:-1], [r[:-1] for r in body]
+    return header, np.array([[float(v) for v in r] for r in body])
 
 
 def read_csv(path):
@@ -110,7 +114,10 @@ def test_arm_preset_file_and_params_alias(tmp_path):
         assert rc == 0, err
         assert hydroarm.Arm.from_toml(out) == ex
         outs.append(out)
-    assert len(set(outs)) == 1
+    # a preset by name prints its shipped file (with its comments); a file,
+    # the arm written out: each the same however the arm is given
+    assert outs[0] == outs[3] == hydroarm.presets.text(EXC)
+    assert outs[1] == outs[2]
     # the paper's arm: flat parameters by default, its description on request
     rc, flat, err = run_cli("params", "--arm", "my-hoan-2019")
     assert rc == 0 and "links" not in flat and hydroarm.Arm.from_toml(flat) == hydroarm.Arm()
@@ -213,7 +220,7 @@ def test_ik_with_pitch_runs_back_through_fk(with_t):
     assert rc == 0, err
     header, d = table(out)
     assert header[:2] == ["point", "solution"]
-    pts = d[:, 0].astype(int)
+    pts = d[:, 0].astype(int) - 1  # points are counted from 1, as the error messages count them
     np.testing.assert_allclose(arm.fk(d[:, -4:]), E[pts], atol=1e-9)
     assert set(pts) == set(range(len(q)))
 
@@ -255,7 +262,7 @@ def test_ik_bad_input():
     assert "expected 3 or 4 or 5 columns" in bad(["ik", "--arm", EXC], stdin="1,2\n")
     assert "expected 3 or 4 or 5 columns" in bad(["ik", "--arm", EXC], stdin="1,2,3,4,5,6\n")
     assert "expected 3 or 4 columns" in bad(["ik", "--arm", CRANE], stdin="1,2,3,4,5\n")
-    assert "point 0" in bad(["ik", "--arm", EXC], stdin="50,0,0,0\n")  # far out of reach
+    assert "point 1" in bad(["ik", "--arm", EXC], stdin="50,0,0,0\n")  # far out of reach (counted from 1)
 
 
 # ------------------------------------------------------------------------- id
@@ -340,7 +347,7 @@ def test_simulate_bad_options():
     assert "paper's arm only" in bad(["simulate", "--arm", EXC, "--tau", "paper"], code=1)
     assert "--q0 needs 4 numbers" in bad(["simulate", "--arm", EXC, "--q0", "0,0.1,0.1"], code=2)
     assert "--qd0 needs 3 numbers" in bad(["simulate", "--arm", CRANE, "--qd0", "0,0"], code=2)
-    assert "--tau needs 4" in bad(["simulate", "--arm", EXC, "--tau", "1,2,3"], code=1)
+    assert "--tau needs 4" in bad(["simulate", "--arm", EXC, "--tau", "1,2,3"], code=2)  # as --q0
     assert "--q0" in bad(["simulate", "--q0", "a,b"], code=2)
 
 
