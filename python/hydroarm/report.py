@@ -467,7 +467,7 @@ def write_report(
         + ". Past it the loop would have to flip into its other assembly mode, which the reference mode "
         "cannot take, so no simulation can honestly continue; the paper's Fig. 9, which runs to 10 s, "
         "cannot come from these forces and this initial state (the paper states none; q(0) = (0, 0.1, 0.1), "
-        "q̇(0) = 0 is MODEL.md's choice)."
+        "q̇(0) = 0 is hydroarm's choice, docs/model.md §9.1)."
         + (f" With the cylinders' end stops, which the paper's model lacks (Fig. 9b), the arm rests on them "
            f"instead and the run goes on to `{r.fd_stops.event}` at t ≈ {r.fd_stops.t_final:.3f} s."
            if r.fd_stops.event else "")
@@ -482,7 +482,7 @@ def write_report(
     )
     add(
         "5. Not in the paper, and so choices: g = 9.81 m/s² (the paper gives none), the bodies are slender "
-        "rods (MODEL.md §4), and the paper's black/grey curves of Figs. 10–12 are drawn black (no cylinder "
+        "rods (docs/model.md §2.4), and the paper's black/grey curves of Figs. 10–12 are drawn black (no cylinder "
         "masses) and grey dashed (with them)."
     )
     add("")
