@@ -311,6 +311,19 @@ def test_report_has_the_key_numbers(paper_run):
 
 # ------------------------------------------------------- --params changes numbers
 
+def test_report_cites_files_of_the_repository(paper_run):
+    out, _, _ = paper_run
+    text = (out / REPORT_FILE).read_text(encoding="utf-8")
+    assert "MODEL.md" not in text
+    # the model's sections it leans on: the slender rods (§2.4), the initial state (§9.1)
+    assert "slender rods (docs/model.md §2.4)" in text and "docs/model.md §9.1" in text
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    refs = set(re.findall(r"\bdocs/[\w/.-]+\.md", text))
+    assert refs and all((root / r).is_file() for r in refs), refs
+
+
 def test_params_file_changes_the_numbers(paper_run, tmp_path):
     out0, _, _ = paper_run
     pfile = tmp_path / "heavy.toml"

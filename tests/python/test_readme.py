@@ -84,3 +84,14 @@ def test_the_annotated_arm_loads_as_described():
     arm = hydroarm.Arm.from_toml(toml)
     assert arm.warnings == []
     assert arm.coordinate_names == ("slew", "boom_cylinder", "jib_cylinder")
+
+
+def test_install_and_time_notes():
+    # no package index serves hydroarm yet: the docs say how to install it
+    site = (ROOT / "docs" / "site" / "index.md").read_text(encoding="utf-8")
+    readme, site = " ".join(README.split()), " ".join(site.split())  # the text, not its line breaks
+    for text in (readme, site):
+        assert "pip install ." in text and "maturin build --release" in text
+        assert "about 5 minutes on a 2-core machine" in text
+    assert "`pip install hydroarm`" not in site.replace("`pip install hydroarm` finds nothing", "")
+    assert "scripts/test" in readme and "about 10 minutes on a 2-core machine" in readme
