@@ -8,7 +8,7 @@ use crate::description::{Description, Payload, Warning};
 use crate::error::{Error, Result};
 use crate::fixed::{Coords, MAX_LINKS};
 use crate::model::arm::Arm;
-use crate::model::compile::{bad, compile};
+use crate::model::compile::{bad, compile, explain};
 use crate::model::hydraulics::Hydraulics;
 use crate::model::Drive;
 use crate::pass::kane::{sweep, Frame, NoBodies};
@@ -22,10 +22,11 @@ impl Arm {
     /// that breaks a rule ([`Error::InvalidDescription`]).
     pub fn from_description(desc: Description) -> Result<Self> {
         let (m, names) = compile(&desc)?;
-        let hydraulics = Hydraulics::compile(&desc)?;
+        let hydraulics = Hydraulics::compile(&desc).map_err(|e| explain(e, &desc))?;
         let mut arm = Arm::compiled(m, desc, names, hydraulics);
-        arm.scan_strokes()?;
+        arm.scan_strokes().map_err(|e| explain(e, arm.description()))?;
         arm.check_mass()?;
+        arm.finish_warnings();
         Ok(arm)
     }
 

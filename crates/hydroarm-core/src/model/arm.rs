@@ -51,6 +51,12 @@ impl Arm {
         self.warnings.push(w);
     }
 
+    /// Completes the warnings once every check has run (see
+    /// [`crate::model::compile::finish_warnings`]).
+    pub(crate) fn finish_warnings(&mut self) {
+        crate::model::compile::finish_warnings(&self.desc, &mut self.warnings);
+    }
+
     /// The description the arm was built from (validated, as given).
     #[inline]
     pub fn description(&self) -> &Description {
