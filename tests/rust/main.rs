@@ -11,3 +11,4 @@ mod properties_sim;
 mod found_bugs;
 mod soak_bugs;
 mod threads;
+mod integrate_shared;
