@@ -10,7 +10,7 @@
 //! sign change that comes and goes within one step is not seen (bound the
 //! step with `max_step` if that matters).
 
-use super::stepper::Stepper;
+use super::step::Stepper;
 use nalgebra::SVector;
 
 /// Which crossings of an event count.

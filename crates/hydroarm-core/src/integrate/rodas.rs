@@ -12,16 +12,24 @@
 //!
 //! six stages; the fifth stage's point plus k5 is the embedded third-order
 //! solution, plus k6 the fourth-order one, and k6 is the error estimate.
-//! Step-size control as [`super::Dopri5`]'s, with the exponent −1/4.
+//! Step-size control by the [controller](super::controller) shared with
+//! [`super::Dopri5`], with the exponent −1/4; the starting step is Hairer's
+//! first guess 0.01‖y0‖/‖f0‖.
 //!
 //! Reference: E. Hairer, G. Wanner, *Solving Ordinary Differential
 //! Equations II: Stiff and Differential-Algebraic Problems*, 2nd ed.,
 //! Springer 1996, §IV.7.
 
+use super::controller::{Attempt, Controller, ErrorNorm};
+use super::lu::Lu;
 use super::options::Options;
-use super::stepper::{Stats, StepError, StepInfo};
+use super::step::{evaluate, EvalFail, StepError, StepInfo, Stats, Stepper};
 use crate::error::{check_finite, Result};
 use nalgebra::{SMatrix, SVector};
+
+/// Order of the embedded error estimator (3): the step-size exponent is
+/// −1/4.
+const ERROR_ESTIMATOR_ORDER: f64 = 3.0;
 
 const GAMMA: f64 = 0.25;
 const C: [f64; 6] = [0.0, 0.386, 0.21, 0.63, 1.0, 1.0];
@@ -44,16 +52,9 @@ const CC: [[f64; 5]; 6] = [
 
 /// The RODAS stepper (module docs). Same use as [`super::Dopri5`].
 pub struct Rodas4<const N: usize> {
-    rtol: f64,
-    atol: SVector<f64, N>,
-    first_step: Option<f64>,
-    max_step: f64,
-    min_step: f64,
-    max_steps: usize,
-    safety: f64,
-    min_factor: f64,
-    max_factor: f64,
-    norm_len: usize,
+    /// Error norm, step size, step budget, counts.
+    ctl: Controller<N>,
+    /// Columns of the Jacobian that are differenced (`Options::jacobian_len`).
     jac_len: usize,
 
     t: f64,
@@ -62,37 +63,34 @@ pub struct Rodas4<const N: usize> {
     f_valid: bool,
     t_bound: f64,
     direction: f64,
-    h_abs: f64,
-    h_valid: bool,
 
     t_old: f64,
     y_old: SVector<f64, N>,
     f_old: SVector<f64, N>,
     h_last: f64,
-    run_steps: usize,
-    stats: Stats,
-}
-
-/// RMS norm over the first n components.
-fn rms<const N: usize>(v: &SVector<f64, N>, scale: &SVector<f64, N>, n: usize) -> f64 {
-    let n = n.min(N).max(1);
-    (0..n).map(|i| (v[i] / scale[i]).powi(2)).sum::<f64>().sqrt() / (n as f64).sqrt()
+    /// Right-hand-side evaluations.
+    nfev: usize,
 }
 
 /// Why a trial could not be completed.
 enum Fail<E> {
-    Rhs { t: f64, error: E },
-    NonFinite { t: f64, index: usize },
+    /// An evaluation of the right-hand side failed.
+    Eval(EvalFail<E>),
     /// W is singular at this step size.
     Singular,
+}
+
+impl<E> From<EvalFail<E>> for Fail<E> {
+    fn from(e: EvalFail<E>) -> Self {
+        Fail::Eval(e)
+    }
 }
 
 impl<E> Fail<E> {
     /// As a step error (a singular W reads as an underflow of the step).
     fn into_step_error(self, t0: f64) -> StepError<E> {
         match self {
-            Fail::Rhs { t, error } => StepError::Rhs { t, error },
-            Fail::NonFinite { t, index } => StepError::NonFiniteDerivative { t, index },
+            Fail::Eval(e) => e.into_step_error(),
             Fail::Singular => StepError::StepUnderflow { t: t0, h: 0.0, min_step: 0.0 },
         }
     }
@@ -103,23 +101,14 @@ impl<const N: usize> Rodas4<N> {
     /// atol, first_step, max_step, min_step, max_steps, safety, the factor
     /// bounds, state_len and jacobian_len of `options` (not fixed_step).
     pub fn new(t0: f64, y0: SVector<f64, N>, t_bound: f64, options: &Options<N>) -> Result<Self> {
-        options.validate()?;
+        let ctl = Controller::new(options, ERROR_ESTIMATOR_ORDER)?;
         check_finite("t0", &[t0])?;
         check_finite("t_bound", &[t_bound])?;
         check_finite("y0", y0.as_slice())?;
         let z = SVector::<f64, N>::zeros();
         let norm_len = options.norm_len();
         Ok(Rodas4 {
-            rtol: options.rtol,
-            atol: options.atol.to_vector(),
-            first_step: options.first_step,
-            max_step: options.max_step,
-            min_step: options.min_step,
-            max_steps: options.max_steps,
-            safety: options.safety,
-            min_factor: options.min_factor,
-            max_factor: options.max_factor,
-            norm_len,
+            ctl,
             jac_len: options.jacobian_len.unwrap_or(norm_len).min(norm_len),
             t: t0,
             y: y0,
@@ -127,14 +116,11 @@ impl<const N: usize> Rodas4<N> {
             f_valid: false,
             t_bound,
             direction: if t_bound >= t0 { 1.0 } else { -1.0 },
-            h_abs: 0.0,
-            h_valid: false,
             t_old: t0,
             y_old: y0,
             f_old: z,
             h_last: 0.0,
-            run_steps: 0,
-            stats: Stats::default(),
+            nfev: 0,
         })
     }
 
@@ -156,63 +142,18 @@ impl<const N: usize> Rodas4<N> {
     }
     /// Counts so far.
     pub fn stats(&self) -> Stats {
-        self.stats
-    }
-    pub(crate) fn h_last(&self) -> f64 {
-        self.h_last
-    }
-    pub(crate) fn t_theta(&self, theta: f64) -> f64 {
-        if theta == 1.0 { self.t } else { self.t_old + theta * self.h_last }
-    }
-    pub(crate) fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
-        (&self.y_old, &self.y)
-    }
-
-    /// Cubic Hermite interpolation over the last step at θ ∈ [0, 1].
-    pub(crate) fn dense_theta(&self, theta: f64) -> SVector<f64, N> {
-        if theta == 0.0 {
-            return self.y_old;
-        }
-        if theta == 1.0 {
-            return self.y;
-        }
-        let mut out = self.y_old;
-        for i in 0..N {
-            out[i] += self.dense_increment(i, theta);
-        }
-        out
-    }
-
-    /// y_i(θ) − y_old,i of the dense output.
-    pub(crate) fn dense_increment(&self, i: usize, theta: f64) -> f64 {
-        let (t2, t3) = (theta * theta, theta * theta * theta);
-        let h10 = t3 - 2.0 * t2 + theta;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = t3 - t2;
-        let h = self.h_last;
-        h10 * h * self.f_old[i] + h01 * (self.y[i] - self.y_old[i]) + h11 * h * self.f[i]
+        let (n_accepted, n_rejected) = self.ctl.counts();
+        Stats { nfev: self.nfev, n_accepted, n_rejected }
     }
 
     /// The state at a time within the last step, or `None` before any step
     /// or outside it.
     pub fn dense(&self, t: f64) -> Option<SVector<f64, N>> {
-        if self.run_steps == 0 && self.stats.n_accepted == 0 {
+        if self.ctl.counts().0 == 0 {
             return None;
         }
         let theta = (t - self.t_old) / self.h_last;
-        (0.0..=1.0).contains(&theta).then(|| self.dense_theta(theta))
-    }
-
-    fn eval<F, Er>(&mut self, rhs: &mut F, t: f64, y: &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Fail<Er>>
-    where
-        F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
-    {
-        self.stats.nfev += 1;
-        let f = rhs(t, y).map_err(|error| Fail::Rhs { t, error })?;
-        match f.iter().position(|x| !x.is_finite()) {
-            None => Ok(f),
-            Some(index) => Err(Fail::NonFinite { t, index }),
-        }
+        (0.0..=1.0).contains(&theta).then(|| Stepper::dense_theta(self, theta))
     }
 
     /// ∂f/∂y (the first `jac_len` columns) and ∂f/∂t at (t, y) by forward
@@ -227,21 +168,22 @@ impl<const N: usize> Rodas4<N> {
         let sq = f64::EPSILON.sqrt();
         let mut j = SMatrix::<f64, N, N>::zeros();
         let (t, y, f) = (self.t, self.y, self.f);
+        let (rtol, atol) = (self.ctl.norm.rtol, self.ctl.norm.atol);
         for c in 0..self.jac_len {
-            let typical = if self.rtol > 0.0 { self.atol[c] / self.rtol } else { self.atol[c] };
+            let typical = if rtol > 0.0 { atol[c] / rtol } else { atol[c] };
             let step = sq * y[c].abs().max(typical).max(1e-5);
             let mut col = None;
             for d in [step, -step] {
                 let mut yp = y;
                 yp[c] += d;
                 let d = yp[c] - y[c];
-                match self.eval(rhs, t, &yp) {
+                match evaluate(rhs, t, &yp, &mut self.nfev) {
                     Ok(fp) => {
                         col = Some((fp - f) / d);
                         break;
                     }
-                    Err(Fail::Rhs { error, .. }) if recoverable(&error) => continue,
-                    Err(e) => return Err(e),
+                    Err(EvalFail::Rhs { error, .. }) if recoverable(&error) => continue,
+                    Err(e) => return Err(e.into()),
                 }
             }
             let Some(col) = col else { return Err(Fail::Singular) };
@@ -249,61 +191,8 @@ impl<const N: usize> Rodas4<N> {
         }
         let dt = sq * t.abs().max(h.abs()).max(1e-5);
         let tp = t + self.direction * dt;
-        let ft = (self.eval(rhs, tp, &y)? - f) / (tp - t);
+        let ft = (evaluate(rhs, tp, &y, &mut self.nfev)? - f) / (tp - t);
         Ok((j, ft))
-    }
-
-    /// One RODAS step of signed size h: (y_new, error norm).
-    fn trial<F, Er>(&mut self, rhs: &mut F, h: f64, jac: &SMatrix<f64, N, N>, ft: &SVector<f64, N>) -> core::result::Result<(SVector<f64, N>, f64), Fail<Er>>
-    where
-        F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
-    {
-        let mut w = -*jac;
-        let g = 1.0 / (GAMMA * h);
-        for i in 0..N {
-            w[(i, i)] += g;
-        }
-        let lu = Lu::new(w, self.norm_len).ok_or(Fail::Singular)?;
-        let solve = |b: &SVector<f64, N>| Some(lu.solve(b));
-        let mut k = [SVector::<f64, N>::zeros(); 6];
-        let (t0, y0) = (self.t, self.y);
-        for s in 0..6 {
-            let ys = if s == 0 {
-                y0
-            } else if s <= 4 {
-                let mut ys = y0;
-                for (jj, &a) in A[s].iter().enumerate().take(s) {
-                    ys.axpy(a, &k[jj], 1.0);
-                }
-                ys
-            } else {
-                // The embedded (order 3) solution: the fifth stage's point + k5.
-                let mut ys = y0;
-                for (jj, &a) in A[4].iter().enumerate() {
-                    ys.axpy(a, &k[jj], 1.0);
-                }
-                ys + k[4]
-            };
-            if let Some(index) = ys.iter().position(|x| !x.is_finite()) {
-                return Err(Fail::NonFinite { t: t0 + C[s] * h, index });
-            }
-            let fs = if s == 0 { self.f } else { self.eval(rhs, t0 + C[s] * h, &ys)? };
-            let mut b = fs;
-            if s < 4 {
-                b.axpy(h * D[s], ft, 1.0);
-            }
-            for (jj, &c) in CC[s].iter().enumerate().take(s) {
-                b.axpy(c / h, &k[jj], 1.0);
-            }
-            k[s] = solve(&b).ok_or(Fail::Singular)?;
-        }
-        let mut y_new = y0;
-        for (jj, &a) in A[4].iter().enumerate() {
-            y_new.axpy(a, &k[jj], 1.0);
-        }
-        y_new += k[4] + k[5];
-        let scale = self.atol + y0.abs().sup(&y_new.abs()) * self.rtol;
-        Ok((y_new, rms(&k[5], &scale, self.norm_len)))
     }
 
     /// Takes one accepted step (see [`super::Dopri5::step_with`] for the
@@ -313,178 +202,172 @@ impl<const N: usize> Rodas4<N> {
         F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
         R: FnMut(&Er) -> bool,
     {
-        if self.t == self.t_bound {
-            return Err(StepError::Finished { t: self.t });
-        }
-        if self.run_steps >= self.max_steps {
-            return Err(StepError::MaxSteps { t: self.t, max_steps: self.max_steps });
-        }
+        self.ctl.check_budget(self.t, self.t_bound)?;
         if !self.f_valid {
-            let y = self.y;
-            self.f = self.eval(rhs, self.t, &y).map_err(|e| e.into_step_error(self.t))?;
+            self.f = evaluate(rhs, self.t, &self.y, &mut self.nfev).map_err(EvalFail::into_step_error)?;
             self.f_valid = true;
         }
-        let interval = (self.t_bound - self.t).abs();
-        if !self.h_valid {
-            self.h_abs = match self.first_step {
-                Some(h) => h,
-                None => {
-                    let scale = self.atol + self.y.abs() * self.rtol;
-                    let (d0, d1) = (rms(&self.y, &scale, self.norm_len), rms(&self.f, &scale, self.norm_len));
-                    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
-                    h0.min(interval).min(self.max_step)
-                }
-            };
-            self.h_valid = true;
-        }
-        let min_step = self.min_step.max(10.0 * (self.t.abs().next_up() - self.t.abs()));
-        let mut h_abs = self.h_abs.min(self.max_step).max(min_step);
-        let mut rejected = 0usize;
-        let mut last: Option<StepError<Er>> = None;
+        let (t0, y0, f0) = (self.t, self.y, self.f);
+        let interval = (self.t_bound - t0).abs();
+        let start = self.ctl.start(t0, |ctl| Ok::<_, StepError<Er>>(ctl.norm.first_guess(&y0, &f0, interval).0.min(ctl.max_step)))?;
         // The Jacobian at (t, y) serves every attempt of this step.
-        let t0 = self.t;
-        let (jac, ft) = self.jacobian(rhs, recoverable, h_abs * self.direction).map_err(|e| e.into_step_error(t0))?;
-        loop {
-            if h_abs < min_step {
-                return Err(last.unwrap_or(StepError::StepUnderflow { t: self.t, h: h_abs, min_step }));
+        let (jac, ft) = self.jacobian(rhs, recoverable, start.0 * self.direction).map_err(|e| e.into_step_error(t0))?;
+        let (norm, nfev) = (self.ctl.norm, &mut self.nfev);
+        let (mut y_new, mut f_new) = (y0, f0);
+        let (t_new, h, rejected) = self.ctl.attempts(t0, self.t_bound, self.direction, start, |h, t_new| {
+            let err = match trial(rhs, nfev, &norm, t0, &y0, &f0, h, &jac, &ft) {
+                Ok((yn, err)) => {
+                    y_new = yn;
+                    err
+                }
+                Err(Fail::Eval(EvalFail::Rhs { t, error })) => {
+                    return if recoverable(&error) { Attempt::Halve(Some(StepError::Rhs { t, error })) } else { Attempt::Fail(StepError::Rhs { t, error }) };
+                }
+                Err(Fail::Eval(e)) => return Attempt::Halve(Some(e.into_step_error())),
+                Err(Fail::Singular) => return Attempt::Halve(None),
+            };
+            if !(err < 1.0) {
+                return Attempt::Norm(err);
             }
-            let mut t_new = self.t + self.direction * h_abs;
-            if self.direction * (t_new - self.t_bound) > 0.0 {
-                t_new = self.t_bound;
+            // f at the new point: the next step's first stage and the
+            // dense output's end slope.
+            match evaluate(rhs, t_new, &y_new, nfev) {
+                Ok(f) => {
+                    f_new = f;
+                    Attempt::Norm(err)
+                }
+                Err(EvalFail::Rhs { t, error }) => {
+                    if recoverable(&error) { Attempt::Halve(Some(StepError::Rhs { t, error })) } else { Attempt::Fail(StepError::Rhs { t, error }) }
+                }
+                Err(e) => Attempt::Halve(Some(e.into_step_error())),
             }
-            let h = t_new - self.t;
-            h_abs = h.abs();
-            match self.trial(rhs, h, &jac, &ft) {
-                Ok((y_new, err)) if err < 1.0 => {
-                    // f at the new point: the next step's first stage and
-                    // the dense output's end slope.
-                    let f_new = match self.eval(rhs, t_new, &y_new) {
-                        Ok(f) => f,
-                        Err(Fail::Rhs { t, error }) => {
-                            if !recoverable(&error) {
-                                return Err(StepError::Rhs { t, error });
-                            }
-                            last = Some(StepError::Rhs { t, error });
-                            h_abs *= 0.5;
-                            rejected += 1;
-                            self.stats.n_rejected += 1;
-                            continue;
-                        }
-                        Err(e) => {
-                            last = Some(e.into_step_error(t0));
-                            h_abs *= 0.5;
-                            rejected += 1;
-                            self.stats.n_rejected += 1;
-                            continue;
-                        }
-                    };
-                    let mut factor = if err == 0.0 { self.max_factor } else { self.max_factor.min(self.safety * err.powf(-0.25)) };
-                    if rejected > 0 {
-                        factor = factor.min(1.0);
-                    }
-                    self.h_abs = h_abs * factor;
-                    self.t_old = self.t;
-                    self.y_old = self.y;
-                    self.f_old = self.f;
-                    self.h_last = h;
-                    self.t = t_new;
-                    self.y = y_new;
-                    self.f = f_new;
-                    self.run_steps += 1;
-                    self.stats.n_accepted += 1;
-                    return Ok(StepInfo { t_old: self.t_old, t: self.t, rejected });
-                }
-                Ok((_, err)) => {
-                    last = None;
-                    h_abs *= if err.is_nan() { 0.5 } else { self.min_factor.max(self.safety * err.powf(-0.25)) };
-                }
-                Err(Fail::Rhs { t, error }) => {
-                    if !recoverable(&error) {
-                        return Err(StepError::Rhs { t, error });
-                    }
-                    last = Some(StepError::Rhs { t, error });
-                    h_abs *= 0.5;
-                }
-                Err(Fail::NonFinite { t, index }) => {
-                    last = Some(StepError::NonFiniteDerivative { t, index });
-                    h_abs *= 0.5;
-                }
-                Err(Fail::Singular) => {
-                    last = None;
-                    h_abs *= 0.5;
-                }
-            }
-            rejected += 1;
-            self.stats.n_rejected += 1;
-        }
+        })?;
+        self.t_old = t0;
+        self.y_old = y0;
+        self.f_old = f0;
+        self.h_last = h;
+        self.t = t_new;
+        self.y = y_new;
+        self.f = f_new;
+        Ok(StepInfo { t_old: self.t_old, t: self.t, rejected })
     }
 }
 
-/// LU factorisation with partial pivoting of the leading n × n block (the
-/// padding rows and columns of W are the identity scaled and stay apart).
-struct Lu<const N: usize> {
-    m: SMatrix<f64, N, N>,
-    piv: [usize; N],
-    n: usize,
+/// One RODAS step of signed size h from (t0, y0) with f0 = f(t0, y0), the
+/// Jacobian and ∂f/∂t there: (y_new, error norm).
+#[allow(clippy::too_many_arguments)]
+fn trial<F, Er, const N: usize>(
+    rhs: &mut F,
+    nfev: &mut usize,
+    norm: &ErrorNorm<N>,
+    t0: f64,
+    y0: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    h: f64,
+    jac: &SMatrix<f64, N, N>,
+    ft: &SVector<f64, N>,
+) -> core::result::Result<(SVector<f64, N>, f64), Fail<Er>>
+where
+    F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
+{
+    let mut w = -*jac;
+    let g = 1.0 / (GAMMA * h);
+    for i in 0..N {
+        w[(i, i)] += g;
+    }
+    let lu = Lu::new(w, norm.len).ok_or(Fail::Singular)?;
+    let mut k = [SVector::<f64, N>::zeros(); 6];
+    for s in 0..6 {
+        let ys = if s == 0 {
+            *y0
+        } else if s <= 4 {
+            let mut ys = *y0;
+            for (jj, &a) in A[s].iter().enumerate().take(s) {
+                ys.axpy(a, &k[jj], 1.0);
+            }
+            ys
+        } else {
+            // The embedded (order 3) solution: the fifth stage's point + k5.
+            let mut ys = *y0;
+            for (jj, &a) in A[4].iter().enumerate() {
+                ys.axpy(a, &k[jj], 1.0);
+            }
+            ys + k[4]
+        };
+        if let Some(index) = ys.iter().position(|x| !x.is_finite()) {
+            return Err(EvalFail::NonFinite { t: t0 + C[s] * h, index }.into());
+        }
+        let fs = if s == 0 { *f0 } else { evaluate(rhs, t0 + C[s] * h, &ys, nfev)? };
+        let mut b = fs;
+        if s < 4 {
+            b.axpy(h * D[s], ft, 1.0);
+        }
+        for (jj, &c) in CC[s].iter().enumerate().take(s) {
+            b.axpy(c / h, &k[jj], 1.0);
+        }
+        k[s] = lu.solve(&b);
+    }
+    let mut y_new = *y0;
+    for (jj, &a) in A[4].iter().enumerate() {
+        y_new.axpy(a, &k[jj], 1.0);
+    }
+    y_new += k[4] + k[5];
+    Ok((y_new, norm.rms(&k[5], &norm.step_scale(y0, &y_new))))
 }
 
-impl<const N: usize> Lu<N> {
-    fn new(mut m: SMatrix<f64, N, N>, n: usize) -> Option<Self> {
-        let n = n.min(N);
-        let mut piv = [0usize; N];
-        for (i, p) in piv.iter_mut().enumerate() {
-            *p = i;
-        }
-        for c in 0..n {
-            let mut p = c;
-            for r in c + 1..n {
-                if m[(r, c)].abs() > m[(p, c)].abs() {
-                    p = r;
-                }
-            }
-            if !(m[(p, c)].abs() > 0.0) {
-                return None;
-            }
-            if p != c {
-                m.swap_rows(p, c);
-                piv.swap(p, c);
-            }
-            let inv = 1.0 / m[(c, c)];
-            for r in c + 1..n {
-                let f = m[(r, c)] * inv;
-                m[(r, c)] = f;
-                for cc in c + 1..n {
-                    let v = m[(c, cc)];
-                    m[(r, cc)] -= f * v;
-                }
-            }
-        }
-        Some(Lu { m, piv, n })
+impl<const N: usize> Stepper<N> for Rodas4<N> {
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+    fn t_bound(&self) -> f64 {
+        self.t_bound
+    }
+    fn h_last(&self) -> f64 {
+        self.h_last
+    }
+    fn t_theta(&self, theta: f64) -> f64 {
+        if theta == 1.0 { self.t } else { self.t_old + theta * self.h_last }
+    }
+    fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
+        (&self.y_old, &self.y)
+    }
+    fn stats(&self) -> Stats {
+        Rodas4::stats(self)
     }
 
-    fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
-        let n = self.n;
-        let mut x = SVector::<f64, N>::zeros();
-        for i in 0..n {
-            x[i] = b[self.piv[i]];
+    /// Cubic Hermite interpolation over the last step at θ ∈ [0, 1].
+    fn dense_theta(&self, theta: f64) -> SVector<f64, N> {
+        if theta == 0.0 {
+            return self.y_old;
         }
-        for i in 0..n {
-            for j in 0..i {
-                let v = self.m[(i, j)] * x[j];
-                x[i] -= v;
-            }
+        if theta == 1.0 {
+            return self.y;
         }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let v = self.m[(i, j)] * x[j];
-                x[i] -= v;
-            }
-            x[i] /= self.m[(i, i)];
+        let mut out = self.y_old;
+        for i in 0..N {
+            out[i] += self.dense_increment(i, theta);
         }
-        // The padding: W is diagonal there.
-        for i in n..N {
-            x[i] = b[i] / self.m[(i, i)];
-        }
-        x
+        out
+    }
+
+    /// y_i(θ) − y_old,i of the dense output.
+    fn dense_increment(&self, i: usize, theta: f64) -> f64 {
+        let (t2, t3) = (theta * theta, theta * theta * theta);
+        let h10 = t3 - 2.0 * t2 + theta;
+        let h01 = -2.0 * t3 + 3.0 * t2;
+        let h11 = t3 - t2;
+        let h = self.h_last;
+        h10 * h * self.f_old[i] + h01 * (self.y[i] - self.y_old[i]) + h11 * h * self.f[i]
+    }
+
+    fn step_with<F, Er, R>(&mut self, rhs: &mut F, recoverable: &mut R) -> core::result::Result<StepInfo, StepError<Er>>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
+        R: FnMut(&Er) -> bool,
+    {
+        Rodas4::step_with(self, rhs, recoverable)
     }
 }

@@ -1,11 +1,11 @@
 //! The driver: a whole solve from t0 to t1 with output, events and a status,
 //! shaped like scipy's `solve_ivp`.
 
+use super::dopri5::Dopri5;
 use super::events::{locate, side, Event, EventHit};
-use super::options::Options;
-use super::options::Method;
+use super::options::{Method, Options};
 use super::rodas::Rodas4;
-use super::stepper::{Dopri5, StepError, Stepper};
+use super::step::{StepError, Stepper};
 use crate::error::{Error, Result};
 use nalgebra::SVector;
 
@@ -169,7 +169,8 @@ impl<const N: usize, E: core::fmt::Display> Solution<N, E> {
 }
 
 /// An initial-value problem y' = f(t, y), y(t0) = y0 on [t0, t1] (or
-/// [t1, t0] backwards), solved by Dormand–Prince 5(4) ([`Dopri5`]) with
+/// [t1, t0] backwards), solved by the method of its [`Options`]
+/// (Dormand–Prince 5(4), [`Dopri5`], by default; RODAS 4(3), [`Rodas4`]) with
 /// events and dense output at requested times; built step by step and run by
 /// [`Ivp::solve`]. [`solve_ivp`] is the short form without events.
 ///
