@@ -301,7 +301,7 @@ fn hydraulics<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
         let cycle = move |t: f64, _q: &Coords, _qd: &Coords, _pa: &[f64], _pb: &[f64]| Ok::<_, core::convert::Infallible>(digging_cycle(t, slew_inertia));
         g.sample_size(10);
         for method in [Method::Rk45, Method::Rodas4] {
-            let opts = ValveSimOptions { method, t_eval: Some((0..=100).map(|i| 0.1 * i as f64).collect()), ..ValveSimOptions::default() };
+            let opts = ValveSimOptions::default().method(method).t_eval((0..=100).map(|i| 0.1 * i as f64).collect());
             let t0 = std::time::Instant::now();
             let sim = arm.simulate_valves(cycle, (0.0, 10.0), &y0, &opts).expect("valid options");
             let wall = t0.elapsed();

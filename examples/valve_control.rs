@@ -63,7 +63,7 @@ fn main() -> Result<(), hydroarm::Error> {
     // proportional term excites the oil columns' modes (the pressures swing
     // towards relief and the error grows: 2 gives 47 mm, 4 gives 65 mm).
     let (t_end, gain): (f64, f64) = (6.0, 1.0);
-    let opts = ValveSimOptions { rtol: 1e-6, ..ValveSimOptions::default() };
+    let opts = ValveSimOptions::with_tolerances(1e-6, 1e-9);
     let mut q_ref = Coords::from(q0);
     let mut worst = 0.0f64;
     let mut sum2 = 0.0;

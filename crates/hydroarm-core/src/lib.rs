@@ -70,7 +70,7 @@ pub use error::{Error, LoopRef, Name, Result, Triangle, Unreachable};
 pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Method, Reach};
 pub use hydraulics::inverse::HydraulicForces;
 pub use hydraulics::rhs::{Command, HState};
-pub use hydraulics::simulate::{ValveSimOptions, ValveSimulation};
+pub use simulate::{ValveSimOptions, ValveSimulation};
 pub use kinematics::Points;
 pub use model::{NewtonSolve, Projected};
 pub use params::{AssemblyMode, Params};

@@ -341,18 +341,15 @@ pub fn simulate<'py>(
         }
     };
     let (y0, _) = state(arm, q0, qd0, &pa0, &pb0, ps0).map_err(|e| to_pyerr(py, e))?;
-    let opts = ValveSimOptions {
+    let integrator = hydroarm::integrate::Options {
         rtol: o.rtol,
-        atol_q: o.atol_q,
-        atol_p: o.atol_p,
-        atol_e: o.atol_e,
+        atol: hydroarm::integrate::Atol::Scalar(o.atol_q),
         max_step: o.max_step,
         max_steps: o.max_steps,
-        t_eval: o.t_eval,
-        end_stops: o.end_stops,
-        terminal: o.terminal,
         method,
+        ..ValveSimOptions::default().integrator
     };
+    let opts = ValveSimOptions { integrator, atol_p: o.atol_p, atol_e: o.atol_e, t_eval: o.t_eval, end_stops: o.end_stops, terminal: o.terminal };
     let constant_slew = match &slew {
         None => Some(0.0),
         Some(Slew::Constant(v)) => Some(*v),

@@ -253,7 +253,7 @@ fn steady_state_speed_and_pressure() {
         cmd.spool[0] = 0.6;
         Ok(cmd)
     };
-    let opts = ValveSimOptions { rtol: 1e-10, atol_p: 1e-6, atol_q: 1e-12, t_eval: Some(vec![0.0, 0.5, 1.0, 1.5]), ..ValveSimOptions::default() };
+    let opts = ValveSimOptions { atol_p: 1e-6, t_eval: Some(vec![0.0, 0.5, 1.0, 1.5]), ..ValveSimOptions::with_tolerances(1e-10, 1e-12) };
     let sim = arm.simulate_valves(ctrl, (0.0, 1.5), &y0, &opts).unwrap();
     assert!(matches!(sim.status, SimStatus::Completed), "{}", sim.status);
     let j = sim.t.len() - 1;
@@ -300,7 +300,7 @@ fn quasi_static_pressures_match_inverse_dynamics() {
         Ok(cmd)
     };
     let te: Vec<f64> = (0..=10).map(|i| 1.0 + 0.2 * i as f64).collect();
-    let opts = ValveSimOptions { t_eval: Some(te), rtol: 1e-8, ..ValveSimOptions::default() };
+    let opts = ValveSimOptions::with_tolerances(1e-8, 1e-9).t_eval(te);
     let sim = arm.simulate_valves(ctrl, (0.0, 3.0), &y0, &opts).unwrap();
     assert!(matches!(sim.status, SimStatus::Completed), "{}", sim.status);
     let mut worst = 0.0f64;
@@ -428,7 +428,7 @@ fn rodas_on_stiff_problems_and_against_rk45() {
     };
     let te = vec![0.25, 0.5, 0.75, 1.0];
     let run = |method| {
-        let o = ValveSimOptions { rtol: 1e-9, atol_p: 1e-4, atol_q: 1e-12, t_eval: Some(te.clone()), method, ..ValveSimOptions::default() };
+        let o = ValveSimOptions { atol_p: 1e-4, t_eval: Some(te.clone()), ..ValveSimOptions::with_tolerances(1e-9, 1e-12).method(method) };
         arm.simulate_valves(ctrl, (0.0, 1.0), &y0, &o).unwrap()
     };
     let (a, b) = (run(Method::Rk45), run(Method::Rodas4));

@@ -7,7 +7,8 @@
 //! - [`inverse`]: hydraulic inverse dynamics — the pressures, flows and
 //!   power a motion needs (real-time safe);
 //! - [`rhs`]: the valve-driven model's state and its derivative;
-//! - [`simulate`]: valve-driven simulation.
+//! - [`simulate`]: valve-driven simulation (it lives in
+//!   [`crate::simulate`] beside the force-driven one).
 //!
 //! The data come from the description's `hydraulics` tables, compiled once
 //! into `Hydraulics` with the arm.
@@ -15,7 +16,10 @@
 pub mod inverse;
 pub mod laws;
 pub mod rhs;
-pub mod simulate;
+/// The valve-driven simulation's types, at their former path.
+pub mod simulate {
+    pub use crate::simulate::{ValveSimOptions, ValveSimulation};
+}
 
 use crate::coords::MAX_LINKS;
 use crate::description::{Circuit, CylinderHydraulics, Description};

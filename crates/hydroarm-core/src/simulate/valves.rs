@@ -8,59 +8,15 @@
 //! dead point (terminal), and each line's pressure reaching its relief
 //! pressure (`{cylinder}_a_relief`, `{cylinder}_b_relief`).
 
-use super::rhs::{Aux, Command, HState, Layout, HCAP, N_ENERGY};
+use super::options::ValveSimOptions;
+use super::run::{RhsError, RunEvents};
+use super::{Crossing, SimStatus};
 use crate::arm::Arm;
 use crate::coords::{Coords, MAX_LINKS};
 use crate::dynamics::Energy;
 use crate::error::{Error, Result};
-use crate::integrate::{Atol, Direction, Event, Ivp, Options, Status};
-use crate::simulate::{Crossing, SimStatus};
-
-/// Options of [`Arm::simulate_valves`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct ValveSimOptions {
-    /// Relative tolerance (default 1e-6).
-    pub rtol: f64,
-    /// Absolute tolerances on q and q̇ (rad, m, rad/s, m/s; default 1e-9),
-    /// on pressures (Pa; default 1e-2) and on the energy integrals (J;
-    /// default 1e-6).
-    pub atol_q: f64,
-    /// On pressures, Pa.
-    pub atol_p: f64,
-    /// On the energy integrals, J.
-    pub atol_e: f64,
-    /// Largest step, s (default ∞).
-    pub max_step: f64,
-    /// Step budget (default 10⁶).
-    pub max_steps: usize,
-    /// Output times; `None`: every accepted step.
-    pub t_eval: Option<Vec<f64>>,
-    /// Whether the end-stop cushions act (default true).
-    pub end_stops: bool,
-    /// Limits that end the run, by name (dead points always do).
-    pub terminal: Vec<String>,
-    /// The integrator: RK45 (default) or the L-stable RODAS for this stiff
-    /// model (the oil's stiffness, the end-stop cushions, the orifices'
-    /// laminar region); see `benches/README.md` for both side by side.
-    pub method: crate::integrate::Method,
-}
-
-impl Default for ValveSimOptions {
-    fn default() -> Self {
-        ValveSimOptions {
-            rtol: 1e-6,
-            atol_q: 1e-9,
-            atol_p: 1e-2,
-            atol_e: 1e-6,
-            max_step: f64::INFINITY,
-            max_steps: 1_000_000,
-            t_eval: None,
-            end_stops: true,
-            terminal: Vec::new(),
-            method: crate::integrate::Method::Rk45,
-        }
-    }
-}
+use crate::hydraulics::rhs::{Aux, Command, HState, Layout, HCAP, N_ENERGY};
+use crate::integrate::{Atol, Ivp, Options};
 
 /// A valve-driven run: at each output time the state, the instant's flows,
 /// forces and power, the arm's energy and the energy integrals.
@@ -80,7 +36,7 @@ pub struct ValveSimulation<E> {
     pub aux: Vec<Aux>,
     /// The arm's kinetic and potential energy.
     pub energy: Vec<Energy>,
-    /// The energy integrals since t0 (J), in [`super::rhs::ENERGY_NAMES`]
+    /// The energy integrals since t0 (J), in [`crate::hydraulics::rhs::ENERGY_NAMES`]
     /// order.
     pub energies: Vec<[f64; N_ENERGY]>,
     /// ṗ_A and ṗ_B at each output time (Pa/s), for the flow balance.
@@ -105,11 +61,6 @@ pub struct ValveSimulation<E> {
     pub n_rejected: usize,
 }
 
-enum RhsError<E> {
-    Model(Error),
-    Control(E),
-}
-
 impl Arm {
     /// The names of the events of [`Arm::simulate_valves`]: the arm's limit
     /// names, then `{cylinder}_a_relief`, `{cylinder}_b_relief` per cylinder.
@@ -124,8 +75,8 @@ impl Arm {
 
     /// Simulates the valve-driven arm from `y0` (see
     /// [`Arm::hydraulic_state`]) over `t_span` under `control(t, q, q̇,
-    /// p_A, p_B) -> Command` (module docs), by the Dormand–Prince 5(4)
-    /// integrator.
+    /// p_A, p_B) -> Command` (module docs), by the integrator of `options`
+    /// (Dormand–Prince 5(4) by default).
     ///
     /// Errors (`Err`) only for invalid input: an arm without hydraulic
     /// data, a bad start (not assembled, inside a dead-point margin, a
@@ -143,7 +94,14 @@ impl Arm {
         let q0 = &y0.as_slice()[..n];
         self.energy(q0, &y0.as_slice()[n..2 * n])?;
         self.hydraulic_rhs(y0, &Command::closed(k), options.end_stops)?;
-        let mut atol = nalgebra::SVector::<f64, HCAP>::repeat(options.atol_q);
+        // The integrator's atol is that of q and q̇; the pressures and the
+        // energy integrals have their own units and tolerances.
+        for (name, value) in [("atol_p", options.atol_p), ("atol_e", options.atol_e)] {
+            if !value.is_finite() || value < 0.0 {
+                return Err(Error::InvalidOption { name, value, requirement: "must be finite and >= 0" });
+            }
+        }
+        let mut atol = options.integrator.atol.to_vector();
         for i in l.pa..l.e {
             atol[i] = options.atol_p;
         }
@@ -151,25 +109,15 @@ impl Arm {
             atol[i] = options.atol_e;
         }
         let integrator = Options::<HCAP> {
-            rtol: options.rtol,
             atol: Atol::PerComponent(atol),
-            max_step: options.max_step,
-            max_steps: options.max_steps,
             state_len: Some(l.len),
-            method: options.method,
             // The energy integrals do not feed back.
             jacobian_len: Some(l.e),
-            ..Options::default()
+            ..options.integrator
         };
         integrator.validate()?;
         let names = self.valve_event_names();
-        let mut terminal = vec![false; names.len()];
-        for t in &options.terminal {
-            match names.iter().position(|x| x == t) {
-                Some(i) => terminal[i] = true,
-                None => return Err(Error::UnknownName { kind: "event", name: t.clone(), known: names.join(", ") }),
-            }
-        }
+        let mut events = RunEvents::new(names, &options.terminal, "event")?;
         // As in the rigid simulation: evaluate with half the margin so the
         // margin crossing can be located.
         let margin = self.m.margin;
@@ -194,79 +142,23 @@ impl Arm {
         let rhs = |t: f64, y: &HState| -> core::result::Result<HState, RhsError<E>> {
             let (q, qd) = split(y);
             let (pa, pb) = pressures(y);
-            let cmd = control(t, &q, &qd, &pa[..k], &pb[..k]).map_err(RhsError::Control)?;
+            let cmd = control(t, &q, &qd, &pa[..k], &pb[..k]).map_err(RhsError::Law)?;
             inner.hydraulic_rhs(y, &cmd, end_stops).map(|(dy, _)| dy).map_err(RhsError::Model)
         };
-        let mut ivp = Ivp::new(rhs, t_span, *y0).options(integrator).recoverable(|e: &RhsError<E>| {
-            matches!(e, RhsError::Model(Error::OutOfAssembly { .. } | Error::DeadPoint { .. } | Error::NonFiniteResult { .. }))
-        });
-        let events = self.limit_events();
-        let nstroke = self.limit_names().len() - self.m.k;
-        for ev in &events {
-            match ev.coordinate {
-                Some(i) => {
-                    let e = if ev.flip > 0.0 { Event::component(i, ev.value) } else { Event::component_below(i, ev.value) };
-                    ivp = ivp.event(e.terminal(terminal[ev.index]));
-                }
-                None => {
-                    let arm = &inner;
-                    let kk = ev.index - nstroke;
-                    ivp = ivp.event(
-                        Event::new(move |_t, y: &HState| match arm.closure(&y.as_slice()[..n]) {
-                            Ok(cl) => cl.loop_sin_mu(kk).unwrap_or(0.0) - margin,
-                            Err(_) => -margin,
-                        })
-                        .direction(Direction::Falling)
-                        .terminal(true),
-                    );
-                }
-            }
-        }
+        let ivp = Ivp::new(rhs, t_span, *y0).options(integrator).recoverable(|e: &RhsError<E>| e.outside_domain(true));
+        let mut ivp = events.limits(ivp, self, &inner, n, margin);
         let nlimit = self.limit_names().len();
         for i in 0..k {
             let relief = h.cyl[i].relief;
-            let (ia, ib) = (l.pa + i, l.pb + i);
-            ivp = ivp.event(Event::component(ia, relief).terminal(terminal[nlimit + 2 * i]));
-            ivp = ivp.event(Event::component(ib, relief).terminal(terminal[nlimit + 2 * i + 1]));
+            ivp = events.component(ivp, nlimit + 2 * i, l.pa + i, relief, false);
+            ivp = events.component(ivp, nlimit + 2 * i + 1, l.pb + i, relief, false);
         }
         if let Some(te) = &options.t_eval {
             ivp = ivp.t_eval(te);
         }
         let sol = ivp.solve()?;
-
-        // Which event index means which name.
-        let mut event_name = Vec::new();
-        let mut event_flip = Vec::new();
-        for ev in &events {
-            event_name.push(names[ev.index].clone());
-            event_flip.push(ev.flip);
-        }
-        for i in 0..k {
-            event_name.push(names[nlimit + 2 * i].clone());
-            event_flip.push(1.0);
-            event_name.push(names[nlimit + 2 * i + 1].clone());
-            event_flip.push(1.0);
-        }
-        let limit_of = |idx: usize| names.iter().position(|x| *x == event_name[idx]).unwrap_or(0);
-        let mut status = match sol.status {
-            Status::Completed => SimStatus::Completed,
-            Status::TerminalEvent { index, t } => SimStatus::Stopped { limit: limit_of(index), name: event_name[index].clone(), t },
-            Status::RhsFailed { t, error } => match error {
-                RhsError::Model(error) => SimStatus::ModelFailed { t, error },
-                RhsError::Control(error) => SimStatus::ForceLawFailed { t, error },
-            },
-            Status::NonFiniteDerivative { t, .. } => SimStatus::NonFiniteDerivative { t },
-            Status::StepUnderflow { t, h, .. } => SimStatus::StepUnderflow { t, h },
-            Status::MaxStepsExceeded { t, max_steps } => SimStatus::MaxStepsExceeded { t, max_steps },
-        };
-        let crossings = sol
-            .events
-            .iter()
-            .map(|e| {
-                let (q, qd) = split(&e.y);
-                Crossing { limit: limit_of(e.index), name: event_name[e.index].clone(), t: e.t, direction: (event_flip[e.index] * e.sign as f64) as i8, q, qd }
-            })
-            .collect();
+        let mut status = events.status(sol.status);
+        let crossings = events.crossings(&sol.events, &split);
         let m = sol.t.len();
         let mut out = ValveSimulation {
             t: Vec::with_capacity(m),

@@ -1,7 +1,15 @@
 //! Simulation of an arm (docs/model.md §8): forward dynamics (paper
-//! eq. (22)) integrated by the Dormand–Prince 5(4) integrator of
-//! [`crate::integrate`], with every stroke and slew limit and every loop's
-//! dead point as a named event.
+//! eq. (22)) under a force law ([`Arm::simulate`]) or driven by the
+//! cylinders' valves ([`Arm::simulate_valves`], docs/model.md §10),
+//! integrated by [`crate::integrate`] (RK45 or RODAS, as the options say),
+//! with every stroke and slew limit and every loop's dead point as a named
+//! event.
+//!
+//! - [`SimOptions`], [`ValveSimOptions`]: the options, one shape;
+//! - [`Crossing`], [`SimStatus`]: what a run met and how it ended, for
+//!   both;
+//! - the force-driven run here, the valve-driven one in `valves`; what
+//!   they share (terminal names, events, statuses) in `run`.
 //!
 //! The state is y = (q, q̇), kept in a fixed-capacity vector ([`State`]) of
 //! which the first 2n entries are used; the dependent coordinates z are
@@ -27,12 +35,22 @@
 //! compression); the crossings of the stroke limits are then the starts
 //! and ends of contact.
 
+mod options;
+mod run;
+mod status;
+mod valves;
+
+pub use options::{SimOptions, ValveSimOptions};
+pub use status::{Crossing, SimStatus};
+pub use valves::ValveSimulation;
+
 use crate::arm::Arm;
 use crate::coords::{AsCoords, Coords, MAX_COORDS};
 use crate::dynamics::Energy;
-use crate::error::{check_input, Error, Result};
-use crate::integrate::{Atol, Direction, Event, Ivp, Options, Status};
+use crate::error::{check_input, Result};
+use crate::integrate::Ivp;
 use nalgebra::SVector;
+use run::{RhsError, RunEvents};
 
 /// The simulation state y = (q, q̇), padded with zeros to the capacity.
 pub type State = SVector<f64, { 2 * MAX_COORDS }>;
@@ -57,152 +75,6 @@ pub fn split(y: &State, n: usize) -> (Coords, Coords) {
         Coords::from_slice(&y.as_slice()[..n]).unwrap_or(Coords::zeros(0)),
         Coords::from_slice(&y.as_slice()[n..2 * n]).unwrap_or(Coords::zeros(0)),
     )
-}
-
-/// One limit crossing (or the dead point that ended the run).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Crossing {
-    /// Which limit: its index in [`Arm::limit_names`].
-    pub limit: usize,
-    /// Its name, e.g. `d4_min`, `bucket_linkage_dead_point`.
-    pub name: String,
-    /// When (s): the last time on the old side, within the event
-    /// tolerance of the crossing.
-    pub t: f64,
-    /// +1 if the coordinate (or |sin μ|) was increasing through the limit,
-    /// −1 if decreasing (along the direction of integration).
-    pub direction: i8,
-    /// q there.
-    pub q: Coords,
-    /// q̇ there.
-    pub qd: Coords,
-}
-
-/// How a simulation ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SimStatus<E> {
-    /// Reached the end time.
-    Completed,
-    /// A terminal limit crossing or a dead point ended the run.
-    Stopped {
-        /// Which limit (index in [`Arm::limit_names`]).
-        limit: usize,
-        /// Its name.
-        name: String,
-        /// When, s.
-        t: f64,
-    },
-    /// The force law returned an error (unchanged here).
-    ForceLawFailed {
-        /// Where it was called, s.
-        t: f64,
-        /// Its error.
-        error: E,
-    },
-    /// The force law returned NaN or an infinity, or a vector of the wrong
-    /// length (index = its length then).
-    NonFiniteForce {
-        /// Where, s.
-        t: f64,
-        /// Which component of τq.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The model refused a state it was asked about.
-    ModelFailed {
-        /// Where, s.
-        t: f64,
-        /// The model's error.
-        error: Error,
-    },
-    /// The dynamics returned a non-finite acceleration.
-    NonFiniteDerivative {
-        /// Where, s.
-        t: f64,
-    },
-    /// The step size needed fell below the minimum.
-    StepUnderflow {
-        /// Where, s.
-        t: f64,
-        /// The step size needed, s.
-        h: f64,
-    },
-    /// The step budget (`max_steps`) ran out.
-    MaxStepsExceeded {
-        /// Where, s.
-        t: f64,
-        /// The budget.
-        max_steps: usize,
-    },
-}
-
-impl<E> SimStatus<E> {
-    /// Whether the run ended as asked: completed or stopped at a limit.
-    pub fn is_success(&self) -> bool {
-        matches!(self, SimStatus::Completed | SimStatus::Stopped { .. })
-    }
-}
-
-impl<E: core::fmt::Display> core::fmt::Display for SimStatus<E> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            SimStatus::Completed => write!(f, "the simulation reached its end time"),
-            SimStatus::Stopped { name, t, .. } => write!(f, "stopped at {name} at t = {t} s"),
-            SimStatus::ForceLawFailed { t, error } => write!(f, "the force law failed at t = {t} s: {error}"),
-            SimStatus::NonFiniteForce { t, index, value } => write!(f, "the force law returned tau_q[{index}] = {value} at t = {t} s"),
-            SimStatus::ModelFailed { t, error } => write!(f, "the model failed at t = {t} s: {error}"),
-            SimStatus::NonFiniteDerivative { t } => write!(f, "the dynamics returned a non-finite acceleration at t = {t} s"),
-            SimStatus::StepUnderflow { t, h } => write!(f, "required step size {h:e} s at t = {t} s is too small: the tolerance cannot be met"),
-            SimStatus::MaxStepsExceeded { t, max_steps } => write!(f, "max_steps = {max_steps} reached at t = {t} s"),
-        }
-    }
-}
-
-/// Options of [`Arm::simulate`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimOptions {
-    /// Integrator options (tolerances on y = (q, q̇) in rad, m, rad/s, m/s;
-    /// step bounds; the step budget; the event tolerance). Default: rtol
-    /// 1e-8, atol 1e-10, other fields as [`Options::default`]. Its
-    /// `state_len` is set by the simulation.
-    pub integrator: Options<{ 2 * MAX_COORDS }>,
-    /// The names of the slew and stroke limits that end the run (a dead
-    /// point always does). Default: none (crossings are recorded only).
-    pub terminal: Vec<String>,
-    /// Output times (within the time span, ordered); `None`: every
-    /// accepted step. Default `None`.
-    pub t_eval: Option<Vec<f64>>,
-    /// Whether the cylinders' end-stop cushions act (docs/model.md §10): past
-    /// the end of its travel by δ a cylinder feels k δ + c δ̇ back into it,
-    /// so it cannot leave its travel. Needs the arm's hydraulic data (an arm
-    /// without has no end stops). Default true.
-    pub end_stops: bool,
-}
-
-impl Default for SimOptions {
-    fn default() -> Self {
-        SimOptions { integrator: Options::with_tolerances(1e-8, 1e-10), terminal: Vec::new(), t_eval: None, end_stops: true }
-    }
-}
-
-impl SimOptions {
-    /// Default options with tolerances rtol and (scalar) atol.
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        SimOptions { integrator: Options { rtol, atol: Atol::Scalar(atol), ..Self::default().integrator }, ..Self::default() }
-    }
-
-    /// Makes the limit of this name terminal.
-    pub fn terminal(mut self, name: &str) -> Self {
-        self.terminal.push(name.to_string());
-        self
-    }
-
-    /// Sets the output times.
-    pub fn t_eval(mut self, t_eval: Vec<f64>) -> Self {
-        self.t_eval = Some(t_eval);
-        self
-    }
 }
 
 /// A simulated motion: output points with their energy and constraint
@@ -246,13 +118,6 @@ impl<E> Simulation<E> {
     pub fn crossings_of<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Crossing> {
         self.crossings.iter().filter(move |c| c.name == name)
     }
-}
-
-/// The right-hand side's failures.
-enum RhsError<E> {
-    Model(Error),
-    Force(E),
-    NonFiniteForce { index: usize, value: f64 },
 }
 
 impl<E> Simulation<E> {
@@ -328,8 +193,8 @@ impl Arm {
 
     /// Simulates the arm from (q0, q̇0) over `t_span` = (t0, t1) under the
     /// force law `force(t, q, q̇) -> τq` (N·m, N): integrates
-    /// q̈ = [`Arm::forward_dynamics`](q, q̇, τq) with the Dormand–Prince
-    /// 5(4) integrator, records the limit crossings and stops at a dead
+    /// q̈ = [`Arm::forward_dynamics`](q, q̇, τq) with the integrator of
+    /// `options` (Dormand–Prince 5(4) by default), records the limit crossings and stops at a dead
     /// point (see the [module documentation](crate::simulate)).
     ///
     /// Errors (`Err`) only for invalid input: non-finite t_span, q0 or q̇0
@@ -373,14 +238,7 @@ impl Arm {
         let mut integrator = options.integrator;
         integrator.state_len = Some(2 * n);
         integrator.validate()?;
-        let names = self.limit_names();
-        let mut terminal = vec![false; names.len()];
-        for t in &options.terminal {
-            match names.iter().position(|x| x == t) {
-                Some(i) => terminal[i] = true,
-                None => return Err(Error::UnknownName { kind: "limit", name: t.clone(), known: names.join(", ") }),
-            }
-        }
+        let mut events = RunEvents::new(self.limit_names().to_vec(), &options.terminal, "limit")?;
 
         // The dynamics are evaluated by an arm whose dead-point margin is
         // half the real one, so that trial stages between the two margins
@@ -398,7 +256,7 @@ impl Arm {
         let k = self.m.k;
         let rhs = |t: f64, y: &State| -> core::result::Result<State, RhsError<E>> {
             let (q, qd) = split(y, n);
-            let mut tau = force(t, &q, &qd).map_err(RhsError::Force)?;
+            let mut tau = force(t, &q, &qd).map_err(RhsError::Law)?;
             if tau.len() != n {
                 return Err(RhsError::NonFiniteForce { index: tau.len(), value: f64::NAN });
             }
@@ -414,59 +272,14 @@ impl Arm {
             Ok(state(&qd, &qdd))
         };
 
-        let events = self.limit_events();
-        let mut ivp = Ivp::new(rhs, t_span, state(q0, qd0)).options(integrator).recoverable(|e: &RhsError<E>| {
-            matches!(e, RhsError::Model(Error::OutOfAssembly { .. } | Error::DeadPoint { .. }))
-        });
-        let nstroke = names.len() - self.m.k;
-        for ev in &events {
-            match ev.coordinate {
-                Some(i) => {
-                    let e = if ev.flip > 0.0 { Event::component(i, ev.value) } else { Event::component_below(i, ev.value) };
-                    ivp = ivp.event(e.terminal(terminal[ev.index]));
-                }
-                None => {
-                    let arm = &inner;
-                    let k = ev.index - nstroke;
-                    ivp = ivp.event(
-                        Event::new(move |_t, y: &State| match arm.closure(&y.as_slice()[..n]) {
-                            Ok(cl) => cl.loop_sin_mu(k).unwrap_or(0.0) - margin,
-                            // Out of the assembly domain: past the dead point.
-                            Err(_) => -margin,
-                        })
-                        .direction(Direction::Falling)
-                        .terminal(true),
-                    );
-                }
-            }
-        }
+        let ivp = Ivp::new(rhs, t_span, state(q0, qd0)).options(integrator).recoverable(|e: &RhsError<E>| e.outside_domain(false));
+        let mut ivp = events.limits(ivp, self, &inner, n, margin);
         if let Some(te) = &options.t_eval {
             ivp = ivp.t_eval(te);
         }
         let sol = ivp.solve()?;
-
-        let name_of = |i: usize| names.get(events[i].index).cloned().unwrap_or_default();
-        let mut status = match sol.status {
-            Status::Completed => SimStatus::Completed,
-            Status::TerminalEvent { index, t } => SimStatus::Stopped { limit: events[index].index, name: name_of(index), t },
-            Status::RhsFailed { t, error } => match error {
-                RhsError::Model(error) => SimStatus::ModelFailed { t, error },
-                RhsError::Force(error) => SimStatus::ForceLawFailed { t, error },
-                RhsError::NonFiniteForce { index, value } => SimStatus::NonFiniteForce { t, index, value },
-            },
-            Status::NonFiniteDerivative { t, .. } => SimStatus::NonFiniteDerivative { t },
-            Status::StepUnderflow { t, h, .. } => SimStatus::StepUnderflow { t, h },
-            Status::MaxStepsExceeded { t, max_steps } => SimStatus::MaxStepsExceeded { t, max_steps },
-        };
-        let crossings = sol
-            .events
-            .iter()
-            .map(|h| {
-                let ev = &events[h.index];
-                let (q, qd) = split(&h.y, n);
-                Crossing { limit: ev.index, name: name_of(h.index), t: h.t, direction: (ev.flip * h.sign as f64) as i8, q, qd }
-            })
-            .collect();
+        let mut status = events.status(sol.status);
+        let crossings = events.crossings(&sol.events, |y| split(y, n));
 
         let len = sol.t.len();
         let (mut t_out, mut q_out, mut qd_out) = (Vec::with_capacity(len), Vec::with_capacity(len), Vec::with_capacity(len));
@@ -477,7 +290,7 @@ impl Arm {
             // margin of `inner`; should one not, the run ends there.
             let res = inner
                 .energy(&q, &qd)
-                .and_then(|e| inner.closure(&q).and_then(|cl| self.residual(&cl.s().to_vec()).map(|f| (e, f.amax()))));
+                .and_then(|e| inner.closure(&q).and_then(|cl| self.residual(&cl.s()).map(|f| (e, f.amax()))));
             let (e, r) = match res {
                 Ok(v) => v,
                 Err(error) => {
