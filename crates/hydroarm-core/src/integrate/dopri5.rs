@@ -2,7 +2,7 @@
 
 use super::controller::{Attempt, Controller, ErrorNorm};
 use super::options::Options;
-use super::step::{evaluate, first_non_finite, EvalFail, StepError, StepInfo, Stats, Stepper};
+use super::step::{evaluate, first_non_finite, EvalFail, StepError, StepInfo, Stats, Stepper, Trajectory};
 use super::tableau::{A, B, C, E, ERROR_ESTIMATOR_ORDER, P};
 use crate::error::{check_finite, Error, Result};
 use nalgebra::SVector;
@@ -39,19 +39,12 @@ pub struct Dopri5<const N: usize> {
     ctl: Controller<N>,
     fixed_step: Option<f64>,
 
-    t: f64,
-    y: SVector<f64, N>,
+    /// (t, y), the bound, the last accepted step.
+    tr: Trajectory<N>,
     /// f(t, y), valid when `f_valid`.
     f: SVector<f64, N>,
     f_valid: bool,
-    t_bound: f64,
-    /// +1 forward in time, −1 backward.
-    direction: f64,
-
-    /// The last accepted step, for dense output.
-    t_old: f64,
-    y_old: SVector<f64, N>,
-    h_last: f64,
+    /// The stages of the last accepted step, for dense output.
     k: [SVector<f64, N>; 7],
     has_step: bool,
     /// Stages of the trial step (swapped into `k` on acceptance).
@@ -79,15 +72,9 @@ impl<const N: usize> Dopri5<N> {
         Ok(Dopri5 {
             ctl,
             fixed_step: options.fixed_step,
-            t: t0,
-            y: y0,
+            tr: Trajectory::new(t0, y0, t_bound),
             f: z,
             f_valid: false,
-            t_bound,
-            direction: if t_bound >= t0 { 1.0 } else { -1.0 },
-            t_old: t0,
-            y_old: y0,
-            h_last: 0.0,
             k: [z; 7],
             has_step: false,
             kt: [z; 7],
@@ -107,15 +94,15 @@ impl<const N: usize> Dopri5<N> {
         check_finite("t_bound", &[t_bound])?;
         check_finite("y", y.as_slice())?;
         let direction = if t_bound >= t { 1.0 } else { -1.0 };
-        self.ctl.restart(direction != self.direction);
-        self.direction = direction;
-        self.t = t;
-        self.y = y;
-        self.t_bound = t_bound;
+        self.ctl.restart(direction != self.tr.direction);
+        self.tr.direction = direction;
+        self.tr.t = t;
+        self.tr.y = y;
+        self.tr.t_bound = t_bound;
         self.f_valid = false;
         self.has_step = false;
-        self.t_old = t;
-        self.y_old = y;
+        self.tr.t_old = t;
+        self.tr.y_old = y;
         self.fixed_t0 = t;
         self.fixed_n = 0;
         Ok(())
@@ -124,13 +111,13 @@ impl<const N: usize> Dopri5<N> {
     /// Current time t (s): the end of the last accepted step.
     #[inline]
     pub fn t(&self) -> f64 {
-        self.t
+        self.tr.t
     }
 
     /// Current state y(t).
     #[inline]
     pub fn y(&self) -> &SVector<f64, N> {
-        &self.y
+        &self.tr.y
     }
 
     /// f(t, y) at the current point, once evaluated (the FSAL stage).
@@ -142,13 +129,13 @@ impl<const N: usize> Dopri5<N> {
     /// The bound the stepper integrates towards.
     #[inline]
     pub fn t_bound(&self) -> f64 {
-        self.t_bound
+        self.tr.t_bound
     }
 
     /// Whether t has reached the bound.
     #[inline]
     pub fn is_finished(&self) -> bool {
-        self.t == self.t_bound
+        self.tr.t == self.tr.t_bound
     }
 
     /// The step size |h| the controller proposes for the next step, once
@@ -162,7 +149,7 @@ impl<const N: usize> Dopri5<N> {
     /// start or the last restart.
     #[inline]
     pub fn last_step(&self) -> Option<(f64, f64)> {
-        self.has_step.then_some((self.t_old, self.t))
+        self.has_step.then_some((self.tr.t_old, self.tr.t))
     }
 
     /// Evaluations and step counts so far (accumulated over restarts).
@@ -181,7 +168,7 @@ impl<const N: usize> Dopri5<N> {
         if !self.has_step {
             return None;
         }
-        let theta = if t == self.t { 1.0 } else { (t - self.t_old) / self.h_last };
+        let theta = if t == self.tr.t { 1.0 } else { (t - self.tr.t_old) / self.tr.h_last };
         if !(-1e-12..=1.0 + 1e-12).contains(&theta) {
             return None;
         }
@@ -211,15 +198,15 @@ impl<const N: usize> Dopri5<N> {
         F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
         R: FnMut(&Er) -> bool,
     {
-        self.ctl.check_budget(self.t, self.t_bound)?;
+        self.ctl.check_budget(self.tr.t, self.tr.t_bound)?;
         if !self.f_valid {
-            self.f = evaluate(rhs, self.t, &self.y, &mut self.nfev).map_err(EvalFail::into_step_error)?;
+            self.f = evaluate(rhs, self.tr.t, &self.tr.y, &mut self.nfev).map_err(EvalFail::into_step_error)?;
             self.f_valid = true;
         }
         if let Some(h) = self.fixed_step {
             return self.fixed(rhs, h);
         }
-        let (t, y, f, t_bound, direction) = (self.t, self.y, self.f, self.t_bound, self.direction);
+        let (t, y, f, t_bound, direction) = (self.tr.t, self.tr.y, self.f, self.tr.t_bound, self.tr.direction);
         let nfev = &mut self.nfev;
         let start = self.ctl.start(t, |ctl| initial_step(ctl, rhs, recoverable, t, &y, &f, t_bound, direction, nfev))?;
 
@@ -250,7 +237,7 @@ impl<const N: usize> Dopri5<N> {
             }
         })?;
         self.accept(t_new, h, y_new);
-        Ok(StepInfo { t_old: self.t_old, t: self.t, rejected })
+        Ok(StepInfo { t_old: self.tr.t_old, t: self.tr.t, rejected })
     }
 
     /// One step of the fixed-step mode: ends at fixed_t0 + n·h (no
@@ -260,28 +247,24 @@ impl<const N: usize> Dopri5<N> {
         F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
     {
         let n = self.fixed_n + 1;
-        let mut t_new = self.fixed_t0 + self.direction * (n as f64) * h_fixed;
+        let mut t_new = self.fixed_t0 + self.tr.direction * (n as f64) * h_fixed;
         // A grid point within rounding of the bound is the bound.
-        if self.direction * (t_new - self.t_bound) > -1e-9 * h_fixed {
-            t_new = self.t_bound;
+        if self.tr.direction * (t_new - self.tr.t_bound) > -1e-9 * h_fixed {
+            t_new = self.tr.t_bound;
         }
-        let h = t_new - self.t;
-        let (y_new, _) = trial(rhs, &mut self.kt, &mut self.nfev, self.t, &self.y, &self.f, h, t_new, None).map_err(EvalFail::into_step_error)?;
+        let h = t_new - self.tr.t;
+        let (y_new, _) = trial(rhs, &mut self.kt, &mut self.nfev, self.tr.t, &self.tr.y, &self.f, h, t_new, None).map_err(EvalFail::into_step_error)?;
         self.fixed_n = n;
         self.ctl.set_proposal(h_fixed);
         self.ctl.count_accepted();
         self.accept(t_new, h, y_new);
-        Ok(StepInfo { t_old: self.t_old, t: self.t, rejected: 0 })
+        Ok(StepInfo { t_old: self.tr.t_old, t: self.tr.t, rejected: 0 })
     }
 
     /// Moves to the end of the accepted trial step (its stages are in `kt`).
     fn accept(&mut self, t_new: f64, h: f64, y_new: SVector<f64, N>) {
         core::mem::swap(&mut self.k, &mut self.kt);
-        self.t_old = self.t;
-        self.y_old = self.y;
-        self.h_last = h;
-        self.t = t_new;
-        self.y = y_new;
+        self.tr.advance(t_new, h, y_new);
         self.f = self.k[6];
         self.has_step = true;
     }
@@ -290,10 +273,10 @@ impl<const N: usize> Dopri5<N> {
     /// ahead of t in the direction of integration). Keeps the FSAL
     /// derivative and the dense output of the last step.
     pub fn set_t_bound(&mut self, t_bound: f64) -> Result<()> {
-        if !t_bound.is_finite() || self.direction * (t_bound - self.t) < 0.0 {
+        if !t_bound.is_finite() || self.tr.direction * (t_bound - self.tr.t) < 0.0 {
             return Err(Error::InvalidOption { name: "t_bound", value: t_bound, requirement: "must be finite and not behind t" });
         }
-        self.t_bound = t_bound;
+        self.tr.t_bound = t_bound;
         Ok(())
     }
 }
@@ -408,23 +391,8 @@ where
 }
 
 impl<const N: usize> Stepper<N> for Dopri5<N> {
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &SVector<f64, N> {
-        &self.y
-    }
-    fn t_bound(&self) -> f64 {
-        self.t_bound
-    }
-    fn h_last(&self) -> f64 {
-        self.h_last
-    }
-    fn t_theta(&self, theta: f64) -> f64 {
-        if theta == 1.0 { self.t } else { self.t_old + theta * self.h_last }
-    }
-    fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
-        (&self.y_old, &self.y)
+    fn trajectory(&self) -> &Trajectory<N> {
+        &self.tr
     }
     fn stats(&self) -> Stats {
         Dopri5::stats(self)
@@ -432,17 +400,17 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
 
     fn dense_theta(&self, theta: f64) -> SVector<f64, N> {
         if theta == 0.0 {
-            return self.y_old;
+            return self.tr.y_old;
         }
         if theta == 1.0 {
-            return self.y;
+            return self.tr.y;
         }
-        let mut y = self.y_old;
+        let mut y = self.tr.y_old;
         // b_i(θ) = Σ_m P[i][m] θ^(m+1) by Horner.
         for (ki, pi) in self.k.iter().zip(P.iter()) {
             let b = theta * (pi[0] + theta * (pi[1] + theta * (pi[2] + theta * pi[3])));
             if b != 0.0 {
-                y.axpy(self.h_last * b, ki, 1.0);
+                y.axpy(self.tr.h_last * b, ki, 1.0);
             }
         }
         y
@@ -453,7 +421,7 @@ impl<const N: usize> Stepper<N> for Dopri5<N> {
         for (ki, pi) in self.k.iter().zip(P.iter()) {
             acc += theta * (pi[0] + theta * (pi[1] + theta * (pi[2] + theta * pi[3]))) * ki[i];
         }
-        self.h_last * acc
+        self.tr.h_last * acc
     }
 
     fn step_with<F, Er, R>(&mut self, rhs: &mut F, recoverable: &mut R) -> core::result::Result<StepInfo, StepError<Er>>

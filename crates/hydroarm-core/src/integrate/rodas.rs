@@ -23,7 +23,7 @@
 use super::controller::{Attempt, Controller, ErrorNorm};
 use super::lu::Lu;
 use super::options::Options;
-use super::step::{evaluate, EvalFail, StepError, StepInfo, Stats, Stepper};
+use super::step::{evaluate, EvalFail, StepError, StepInfo, Stats, Stepper, Trajectory};
 use crate::error::{check_finite, Result};
 use nalgebra::{SMatrix, SVector};
 
@@ -57,17 +57,13 @@ pub struct Rodas4<const N: usize> {
     /// Columns of the Jacobian that are differenced (`Options::jacobian_len`).
     jac_len: usize,
 
-    t: f64,
-    y: SVector<f64, N>,
+    /// (t, y), the bound, the last accepted step.
+    tr: Trajectory<N>,
+    /// f(t, y), valid when `f_valid`.
     f: SVector<f64, N>,
     f_valid: bool,
-    t_bound: f64,
-    direction: f64,
-
-    t_old: f64,
-    y_old: SVector<f64, N>,
+    /// f at the start of the last accepted step (the dense output's slope).
     f_old: SVector<f64, N>,
-    h_last: f64,
     /// Right-hand-side evaluations.
     nfev: usize,
 }
@@ -110,35 +106,29 @@ impl<const N: usize> Rodas4<N> {
         Ok(Rodas4 {
             ctl,
             jac_len: options.jacobian_len.unwrap_or(norm_len).min(norm_len),
-            t: t0,
-            y: y0,
+            tr: Trajectory::new(t0, y0, t_bound),
             f: z,
             f_valid: false,
-            t_bound,
-            direction: if t_bound >= t0 { 1.0 } else { -1.0 },
-            t_old: t0,
-            y_old: y0,
             f_old: z,
-            h_last: 0.0,
             nfev: 0,
         })
     }
 
     /// Current time.
     pub fn t(&self) -> f64 {
-        self.t
+        self.tr.t
     }
     /// Current state.
     pub fn y(&self) -> &SVector<f64, N> {
-        &self.y
+        &self.tr.y
     }
     /// The bound.
     pub fn t_bound(&self) -> f64 {
-        self.t_bound
+        self.tr.t_bound
     }
     /// Whether the bound is reached.
     pub fn is_finished(&self) -> bool {
-        self.t == self.t_bound
+        self.tr.t == self.tr.t_bound
     }
     /// Counts so far.
     pub fn stats(&self) -> Stats {
@@ -152,7 +142,7 @@ impl<const N: usize> Rodas4<N> {
         if self.ctl.counts().0 == 0 {
             return None;
         }
-        let theta = (t - self.t_old) / self.h_last;
+        let theta = (t - self.tr.t_old) / self.tr.h_last;
         (0.0..=1.0).contains(&theta).then(|| Stepper::dense_theta(self, theta))
     }
 
@@ -167,7 +157,7 @@ impl<const N: usize> Rodas4<N> {
     {
         let sq = f64::EPSILON.sqrt();
         let mut j = SMatrix::<f64, N, N>::zeros();
-        let (t, y, f) = (self.t, self.y, self.f);
+        let (t, y, f) = (self.tr.t, self.tr.y, self.f);
         let (rtol, atol) = (self.ctl.norm.rtol, self.ctl.norm.atol);
         for c in 0..self.jac_len {
             let typical = if rtol > 0.0 { atol[c] / rtol } else { atol[c] };
@@ -190,7 +180,7 @@ impl<const N: usize> Rodas4<N> {
             j.set_column(c, &col);
         }
         let dt = sq * t.abs().max(h.abs()).max(1e-5);
-        let tp = t + self.direction * dt;
+        let tp = t + self.tr.direction * dt;
         let ft = (evaluate(rhs, tp, &y, &mut self.nfev)? - f) / (tp - t);
         Ok((j, ft))
     }
@@ -202,19 +192,19 @@ impl<const N: usize> Rodas4<N> {
         F: FnMut(f64, &SVector<f64, N>) -> core::result::Result<SVector<f64, N>, Er>,
         R: FnMut(&Er) -> bool,
     {
-        self.ctl.check_budget(self.t, self.t_bound)?;
+        self.ctl.check_budget(self.tr.t, self.tr.t_bound)?;
         if !self.f_valid {
-            self.f = evaluate(rhs, self.t, &self.y, &mut self.nfev).map_err(EvalFail::into_step_error)?;
+            self.f = evaluate(rhs, self.tr.t, &self.tr.y, &mut self.nfev).map_err(EvalFail::into_step_error)?;
             self.f_valid = true;
         }
-        let (t0, y0, f0) = (self.t, self.y, self.f);
-        let interval = (self.t_bound - t0).abs();
+        let (t0, y0, f0) = (self.tr.t, self.tr.y, self.f);
+        let interval = (self.tr.t_bound - t0).abs();
         let start = self.ctl.start(t0, |ctl| Ok::<_, StepError<Er>>(ctl.norm.first_guess(&y0, &f0, interval).0.min(ctl.max_step)))?;
         // The Jacobian at (t, y) serves every attempt of this step.
-        let (jac, ft) = self.jacobian(rhs, recoverable, start.0 * self.direction).map_err(|e| e.into_step_error(t0))?;
+        let (jac, ft) = self.jacobian(rhs, recoverable, start.0 * self.tr.direction).map_err(|e| e.into_step_error(t0))?;
         let (norm, nfev) = (self.ctl.norm, &mut self.nfev);
         let (mut y_new, mut f_new) = (y0, f0);
-        let (t_new, h, rejected) = self.ctl.attempts(t0, self.t_bound, self.direction, start, |h, t_new| {
+        let (t_new, h, rejected) = self.ctl.attempts(t0, self.tr.t_bound, self.tr.direction, start, |h, t_new| {
             let err = match trial(rhs, nfev, &norm, t0, &y0, &f0, h, &jac, &ft) {
                 Ok((yn, err)) => {
                     y_new = yn;
@@ -242,14 +232,10 @@ impl<const N: usize> Rodas4<N> {
                 Err(e) => Attempt::Halve(Some(e.into_step_error())),
             }
         })?;
-        self.t_old = t0;
-        self.y_old = y0;
+        self.tr.advance(t_new, h, y_new);
         self.f_old = f0;
-        self.h_last = h;
-        self.t = t_new;
-        self.y = y_new;
         self.f = f_new;
-        Ok(StepInfo { t_old: self.t_old, t: self.t, rejected })
+        Ok(StepInfo { t_old: self.tr.t_old, t: self.tr.t, rejected })
     }
 }
 
@@ -316,23 +302,8 @@ where
 }
 
 impl<const N: usize> Stepper<N> for Rodas4<N> {
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &SVector<f64, N> {
-        &self.y
-    }
-    fn t_bound(&self) -> f64 {
-        self.t_bound
-    }
-    fn h_last(&self) -> f64 {
-        self.h_last
-    }
-    fn t_theta(&self, theta: f64) -> f64 {
-        if theta == 1.0 { self.t } else { self.t_old + theta * self.h_last }
-    }
-    fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
-        (&self.y_old, &self.y)
+    fn trajectory(&self) -> &Trajectory<N> {
+        &self.tr
     }
     fn stats(&self) -> Stats {
         Rodas4::stats(self)
@@ -341,12 +312,12 @@ impl<const N: usize> Stepper<N> for Rodas4<N> {
     /// Cubic Hermite interpolation over the last step at θ ∈ [0, 1].
     fn dense_theta(&self, theta: f64) -> SVector<f64, N> {
         if theta == 0.0 {
-            return self.y_old;
+            return self.tr.y_old;
         }
         if theta == 1.0 {
-            return self.y;
+            return self.tr.y;
         }
-        let mut out = self.y_old;
+        let mut out = self.tr.y_old;
         for i in 0..N {
             out[i] += self.dense_increment(i, theta);
         }
@@ -359,8 +330,8 @@ impl<const N: usize> Stepper<N> for Rodas4<N> {
         let h10 = t3 - 2.0 * t2 + theta;
         let h01 = -2.0 * t3 + 3.0 * t2;
         let h11 = t3 - t2;
-        let h = self.h_last;
-        h10 * h * self.f_old[i] + h01 * (self.y[i] - self.y_old[i]) + h11 * h * self.f[i]
+        let h = self.tr.h_last;
+        h10 * h * self.f_old[i] + h01 * (self.tr.y[i] - self.tr.y_old[i]) + h11 * h * self.f[i]
     }
 
     fn step_with<F, Er, R>(&mut self, rhs: &mut F, recoverable: &mut R) -> core::result::Result<StepInfo, StepError<Er>>

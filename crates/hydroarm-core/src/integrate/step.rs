@@ -131,30 +131,82 @@ where
     }
 }
 
+/// Where a stepper stands and its last accepted step, the part of its
+/// state the driver and the dense output read.
+#[derive(Debug, Clone)]
+pub(crate) struct Trajectory<const N: usize> {
+    /// Current time, s: the end of the last accepted step.
+    pub(crate) t: f64,
+    /// Current state y(t).
+    pub(crate) y: SVector<f64, N>,
+    /// The bound integrated towards.
+    pub(crate) t_bound: f64,
+    /// +1 forward in time, −1 backward.
+    pub(crate) direction: f64,
+    /// Start of the last accepted step and the state there.
+    pub(crate) t_old: f64,
+    pub(crate) y_old: SVector<f64, N>,
+    /// Signed length of the last accepted step (0 before the first).
+    pub(crate) h_last: f64,
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// At (t0, y0), integrating towards t_bound, no step yet.
+    pub(crate) fn new(t0: f64, y0: SVector<f64, N>, t_bound: f64) -> Self {
+        Trajectory { t: t0, y: y0, t_bound, direction: if t_bound >= t0 { 1.0 } else { -1.0 }, t_old: t0, y_old: y0, h_last: 0.0 }
+    }
+
+    /// Moves to the end (t_new, y_new) of an accepted step of signed size h.
+    #[inline]
+    pub(crate) fn advance(&mut self, t_new: f64, h: f64, y_new: SVector<f64, N>) {
+        self.t_old = self.t;
+        self.y_old = self.y;
+        self.h_last = h;
+        self.t = t_new;
+        self.y = y_new;
+    }
+}
+
 /// What the solve driver and the events need of a stepper: the state, the
 /// last step's dense output, and one step at a time. Implemented by
 /// [`super::Dopri5`] and [`super::Rodas4`].
 pub(crate) trait Stepper<const N: usize> {
+    /// Where the stepper stands and its last step.
+    fn trajectory(&self) -> &Trajectory<N>;
     /// Current time.
-    fn t(&self) -> f64;
+    fn t(&self) -> f64 {
+        self.trajectory().t
+    }
     /// Current state.
-    fn y(&self) -> &SVector<f64, N>;
+    fn y(&self) -> &SVector<f64, N> {
+        &self.trajectory().y
+    }
     /// The bound integrated towards.
-    fn t_bound(&self) -> f64;
+    fn t_bound(&self) -> f64 {
+        self.trajectory().t_bound
+    }
     /// Whether t is at the bound.
     fn is_finished(&self) -> bool {
         self.t() == self.t_bound()
     }
     /// Signed length of the last step.
-    fn h_last(&self) -> f64;
+    fn h_last(&self) -> f64 {
+        self.trajectory().h_last
+    }
     /// The time at θ of the last step (exact at both ends).
-    fn t_theta(&self, theta: f64) -> f64;
+    fn t_theta(&self, theta: f64) -> f64 {
+        let tr = self.trajectory();
+        if theta == 1.0 { tr.t } else { tr.t_old + theta * tr.h_last }
+    }
+    /// (y_old, y) of the last step.
+    fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
+        let tr = self.trajectory();
+        (&tr.y_old, &tr.y)
+    }
     /// The dense output at θ ∈ [0, 1] of the last step (no checks).
     fn dense_theta(&self, theta: f64) -> SVector<f64, N>;
     /// Component i of the dense output's increment y(θ) − y_old.
     fn dense_increment(&self, i: usize, theta: f64) -> f64;
-    /// (y_old, y) of the last step.
-    fn step_ends(&self) -> (&SVector<f64, N>, &SVector<f64, N>);
     /// Counters so far.
     fn stats(&self) -> Stats;
     /// One accepted step (see [`super::Dopri5::step_with`]).
