@@ -24,7 +24,8 @@
 use criterion::measurement::{Measurement, WallTime};
 use criterion::{BenchmarkGroup, Criterion, Throughput};
 use hydroarm::integrate::{Dopri5, Options};
-use hydroarm::simulate::{paper_forces, split, state, SimOptions, SimStatus, State as Y};
+use hydroarm::paper::force_law;
+use hydroarm::simulate::{split, state, SimOptions, SimStatus, State as Y};
 use hydroarm::integrate::Method;
 use hydroarm::{paper, presets, Arm, Command, Coords, ValveSimOptions, Vector3};
 use std::hint::black_box;
@@ -206,7 +207,7 @@ fn simulation<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
         // the cushions are off here, as in the paper.
         let opts = SimOptions { end_stops: false, ..opts };
         let (q0, qd0) = paper::fd_initial_state();
-        let sim = arm.simulate(paper_forces, (0.0, paper::T_END), &q0, &qd0, &opts).unwrap();
+        let sim = arm.simulate(force_law, (0.0, paper::T_END), &q0, &qd0, &opts).unwrap();
         assert!(
             matches!(&sim.status, SimStatus::Stopped { name, t, .. } if name == "loop2_dead_point" && (t - 0.3863).abs() < 1e-3),
             "{:?}",
@@ -217,7 +218,7 @@ fn simulation<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
             p.name, sim.status, sim.n_accepted, sim.n_rejected, sim.nfev
         );
         g.bench_function(format!("{}/paper_fd_case_rtol1e-8", p.name), |b| {
-            b.iter(|| black_box(arm.simulate(paper_forces, black_box((0.0, paper::T_END)), &q0, &qd0, &opts)))
+            b.iter(|| black_box(arm.simulate(force_law, black_box((0.0, paper::T_END)), &q0, &qd0, &opts)))
         });
     } else {
         // 2 s from rest at mid-stroke, slew angle 0, under the holding
@@ -301,7 +302,7 @@ fn hydraulics<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
         let cycle = move |t: f64, _q: &Coords, _qd: &Coords, _pa: &[f64], _pb: &[f64]| Ok::<_, core::convert::Infallible>(digging_cycle(t, slew_inertia));
         g.sample_size(10);
         for method in [Method::Rk45, Method::Rodas4] {
-            let opts = ValveSimOptions { method, t_eval: Some((0..=100).map(|i| 0.1 * i as f64).collect()), ..ValveSimOptions::default() };
+            let opts = ValveSimOptions::default().method(method).t_eval((0..=100).map(|i| 0.1 * i as f64).collect());
             let t0 = std::time::Instant::now();
             let sim = arm.simulate_valves(cycle, (0.0, 10.0), &y0, &opts).expect("valid options");
             let wall = t0.elapsed();

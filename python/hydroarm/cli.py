@@ -48,7 +48,6 @@ __all__ = ["main", "build_parser"]
 PROG = "hydroarm"
 
 
-from .analysis import MissingApiError
 from .csv_input import Column, CsvError, Table, map_columns, parse_table
 
 
@@ -204,7 +203,7 @@ def _columns_by_name(table: Table, columns: Sequence[Column], what: str) -> List
 
 def _q_columns(arm: Any, order: int = 0) -> List[Column]:
     """The columns of q (``order`` 0), its rates (1) or accelerations (2), named as the output names them."""
-    from .analysis import coordinate_units
+    from .columns import coordinate_units
 
     out = []
     for name, unit in zip(arm.coordinate_names, coordinate_units(arm)):
@@ -259,7 +258,7 @@ def _with_time(e: Exception, t: np.ndarray) -> CliError:
 # ----------------------------------------------------------------- commands
 
 def _need_paper_arm(choice: ArmChoice, command: str) -> None:
-    from .analysis import is_paper_arm
+    from .paper import is_paper_arm
 
     if not is_paper_arm(choice.arm):
         arm = choice.arm
@@ -272,7 +271,7 @@ def _need_paper_arm(choice: ArmChoice, command: str) -> None:
 
 def cmd_paper(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     import hydroarm
-    from . import analysis, report
+    from . import paper_cases, report
 
     t_start = time.perf_counter()
     stages = 9 if not args.no_figures else 8
@@ -294,7 +293,7 @@ def cmd_paper(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
         require_matplotlib()  # fail before computing anything
 
-    res = analysis.run(arm, params_source=choice.source, n=args.samples, rtol=args.rtol, atol=args.atol, progress=say)
+    res = paper_cases.run(arm, params_source=choice.source, n=args.samples, rtol=args.rtol, atol=args.atol, progress=say)
     _make_dir(out)  # only now: a failed analysis leaves no empty folder behind
     arm.to_file(os.path.join(out, report.PARAMS_FILE))
     csvs = report.write_all_csv(res, out)
@@ -315,7 +314,7 @@ def cmd_paper(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 
 def _summary(res: Any, out: str, wall: float) -> str:
-    from .analysis import CASE_MASSES, CASE_MASSLESS
+    from .paper_cases import CASE_MASSES, CASE_MASSLESS
 
     N = res.numbers
     lines = [f"wrote {out} in {wall:.1f} s"]
@@ -412,7 +411,7 @@ def _ik_rows(arm: Any, P: np.ndarray, pitch: Optional[np.ndarray]) -> Tuple[np.n
 
 def cmd_ik(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     import hydroarm
-    from .analysis import coordinate_columns
+    from .columns import coordinate_columns
 
     arm = _load_arm(args).arm
     widths = (3, 4, 5) if arm.links >= 3 else (3, 4)
@@ -454,7 +453,8 @@ def cmd_ik(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 def cmd_id(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from . import paper
-    from .analysis import coordinate_columns, force_columns, is_paper_arm, rate_columns
+    from .columns import coordinate_columns, force_columns, rate_columns
+    from .paper import is_paper_arm
 
     arm = _load_arm(args).arm
     n = arm.n
@@ -496,7 +496,7 @@ def cmd_id(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 
 def _tau_profile(spec: Optional[str], arm: Any) -> Tuple[Any, str]:
-    from .analysis import is_paper_arm
+    from .paper import is_paper_arm
 
     on_paper = is_paper_arm(arm)
     if spec is None:
@@ -523,7 +523,8 @@ def _default_state(arm: Any) -> Tuple[np.ndarray, np.ndarray]:
     """The paper's initial state for its arm; else the slew at 0 (within its
     limits) and every stroke at the middle of where it can go, at rest."""
     from . import paper
-    from .analysis import is_paper_arm, stroke_box
+    from .paper import is_paper_arm
+    from .workspace import stroke_box
 
     if is_paper_arm(arm):
         return paper.fd_initial_state()
@@ -537,7 +538,7 @@ def _default_state(arm: Any) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def cmd_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
-    from .analysis import coordinate_columns, rate_columns
+    from .columns import coordinate_columns, rate_columns
 
     arm = _load_arm(args).arm
     n = arm.n
@@ -648,7 +649,7 @@ def _check_workspace_size(arm: Any, samples: Optional[int]) -> None:
 
 
 def cmd_workspace(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
-    from . import analysis, report
+    from . import report, workspace
     from .figures import WORKSPACE_FIGURE, require_matplotlib, write_workspace_figure
 
     t_start = time.perf_counter()
@@ -657,7 +658,7 @@ def cmd_workspace(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> i
     _out_dir(args.out)
     require_matplotlib()  # the envelope's triangulation is matplotlib's, too
     _check_workspace_size(arm, args.samples)
-    ws = analysis.workspace(arm, samples=args.samples)
+    ws = workspace.workspace(arm, samples=args.samples)
     _make_dir(args.out)
     files = [os.path.basename(p) for p in report.write_workspace(ws, arm, args.out)]
     if not args.no_figure:
@@ -714,7 +715,7 @@ def read_trajectory(path: str, arm: Any, stdin: TextIO) -> Tuple[np.ndarray, np.
 
 def cmd_hydraulics(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     import hydroarm
-    from . import analysis, report
+    from . import hydraulics, report, trajectory
     from .figures import HYDRAULICS_FIGURE, require_matplotlib, write_hydraulics_figure
 
     t_start = time.perf_counter()
@@ -732,17 +733,17 @@ def cmd_hydraulics(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> 
         t, q = read_trajectory(args.trajectory, arm, sys.stdin if args.stdin is None else args.stdin)
         name = "<stdin>" if args.trajectory == "-" else os.path.basename(args.trajectory)
         try:
-            traj = analysis.trajectory_from_samples(t, q, args.derivatives or "spline", source=f"the file `{name}`")
+            traj = trajectory.trajectory_from_samples(t, q, args.derivatives or "spline", source=f"the file `{name}`")
         except ValueError as e:
             raise CliError(f"{name}: {e}") from None
     else:
-        traj = analysis.demo_trajectory(arm, samples=args.samples or 401, duration=args.duration)
+        traj = trajectory.demo_trajectory(arm, samples=args.samples or 401, duration=args.duration)
         if args.derivatives:
-            traj = analysis.trajectory_from_samples(traj.t, traj.q, args.derivatives,
+            traj = trajectory.trajectory_from_samples(traj.t, traj.q, args.derivatives,
                                                     source=traj.source + " (sampled)")
         traj.source = "the built-in trajectory: " + traj.source
     try:
-        run = analysis.hydraulics(arm, traj)
+        run = hydraulics.hydraulics(arm, traj)
     except hydroarm.HydroarmError as e:
         raise _with_time(e, traj.t) from None
     _make_dir(args.out)
@@ -752,7 +753,7 @@ def cmd_hydraulics(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> 
     files = [os.path.basename(p) for p in report.write_hydraulics(
         run, arm, args.out, figure=figure, command=cmd, version=hydroarm.__version__, arm_source=choice.source)]
     if args.trajectory is None:
-        from .analysis import coordinate_columns
+        from .columns import coordinate_columns
 
         files.append(os.path.basename(report.write_csv(
             os.path.join(args.out, report.TRAJECTORY_FILE),
@@ -972,7 +973,7 @@ def main(argv: Optional[Sequence[str]] = None, *, stdin: Optional[TextIO] = None
         stderr.write(f"{PROG} {args.command}: error: out of memory: the run asks for more memory than this "
                      "machine has (fewer --samples, or a shorter input)\n")
         return 1
-    except (CliError, ValueError, OSError, ImportError, MissingApiError) as e:
+    except (CliError, ValueError, OSError, ImportError) as e:
         # hydroarm's exceptions are ValueError subclasses; FileNotFoundError etc. are OSError
         msg = str(e) or type(e).__name__
         if isinstance(e, FileNotFoundError) and e.filename:

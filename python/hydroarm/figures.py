@@ -1,4 +1,4 @@
-"""Figures 2–12 of the paper (and 9b), drawn from a :class:`hydroarm.analysis.PaperResults`;
+"""Figures 2–12 of the paper (and 9b), drawn from a :class:`hydroarm.paper_cases.PaperResults`;
 the figures of ``hydroarm workspace`` and ``hydroarm hydraulics`` for any arm.
 
 matplotlib with the Agg backend; nothing is computed here beyond unit
@@ -13,7 +13,9 @@ from typing import Any, Dict, List, Tuple
 
 import numpy as np
 
-from .analysis import CASE_MASSES, CASE_MASSLESS, HydraulicsRun, PaperResults, Workspace
+from .hydraulics import HydraulicsRun
+from .paper_cases import CASE_MASSES, CASE_MASSLESS, PaperResults
+from .workspace import Workspace
 
 __all__ = [
     "FIGURES",
@@ -494,7 +496,7 @@ def draw_arm(ax: Any, arm: Any, q: np.ndarray, *, color: str = "0.35", alpha: fl
 
 
 def write_workspace_figure(ws: Workspace, arm: Any, path: str, *, dpi: int = 100) -> str:
-    """Draws the workspace (:class:`~hydroarm.analysis.Workspace`) as an
+    """Draws the workspace (:class:`~hydroarm.workspace.Workspace`) as an
     excavator spec sheet does: reach (horizontal) against height, the
     envelope, the ground line, the slew axis, the extremes, and the arm at the
     pose of maximum reach."""
@@ -537,7 +539,7 @@ def write_workspace_figure(ws: Workspace, arm: Any, path: str, *, dpi: int = 100
 
 def write_hydraulics_figure(run: HydraulicsRun, path: str, *, dpi: int = _DPI) -> str:
     """Pressures, flows and powers against time along the trajectory of a
-    :class:`~hydroarm.analysis.HydraulicsRun`: each cylinder's p_a (solid),
+    :class:`~hydroarm.hydraulics.HydraulicsRun`: each cylinder's p_a (solid),
     p_b (dashed) and relief pressure (dotted), the flows q_a, q_b and the
     pump's, the powers and the pump's; states over relief shaded."""
     plt = require_matplotlib()

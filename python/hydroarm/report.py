@@ -1,4 +1,4 @@
-"""CSV files and ``report.md`` for a :class:`hydroarm.analysis.PaperResults`; the
+"""CSV files and ``report.md`` for a :class:`hydroarm.paper_cases.PaperResults`; the
 files of ``hydroarm workspace`` and ``hydroarm hydraulics``.
 
 Pure Python; every number written here was computed by the native module.
@@ -12,16 +12,10 @@ from typing import Any, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .analysis import (
-    CASE_MASSES,
-    CASE_MASSLESS,
-    WORKSPACE_EXTREMES,
-    HydraulicsRun,
-    PaperResults,
-    Workspace,
-    coordinate_columns,
-    rate_columns,
-)
+from .columns import coordinate_columns, rate_columns
+from .hydraulics import HydraulicsRun
+from .paper_cases import CASE_MASSES, CASE_MASSLESS, PaperResults
+from .workspace import WORKSPACE_EXTREMES, Workspace
 from .figures import EXTRA_FIGURES, FIG09B, FIGURES
 
 __all__ = [

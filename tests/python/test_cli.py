@@ -20,7 +20,7 @@ import pytest
 
 import hydroarm
 from hydroarm import paper
-from hydroarm.analysis import CYLINDER_MASSES
+from hydroarm.paper_cases import CYLINDER_MASSES
 from hydroarm.cli import main
 from hydroarm.figures import EXTRA_FIGURES, FIGURES
 from hydroarm.report import CSV_FILES, EXTRA_CSV_FILES, PARAMS_FILE, REPORT_FILE
@@ -172,7 +172,7 @@ def test_configuration_csvs(paper_run):
         header, body = read_csv(out / name)
         assert header == ["point", "x_m", "y_m", "z_m", "rho_m", "h_m"]
         got = {row[0]: np.array([float(v) for v in row[1:4]]) for row in body}
-        assert set(got) == {"O", *hydroarm.POINT_NAMES}
+        assert set(got) == {"O", *hydroarm.paper.POINT_NAMES}
         pts = arm.points(paper.fk_inputs(t)[0])
         for k, v in pts.items():
             np.testing.assert_allclose(got[k], v, atol=1e-8)
@@ -185,7 +185,7 @@ def test_configuration_csvs(paper_run):
 def test_inverse_dynamics_csvs_agree_with_library(paper_run):
     out, _, _ = paper_run
     arm = hydroarm.Arm()
-    massless = arm.replace(**{m: 0.0 for m in CYLINDER_MASSES})
+    massless = hydroarm.paper.replace(arm, **{m: 0.0 for m in CYLINDER_MASSES})
     rows = [0, 250, 777, 1000]
     for k, name in enumerate(("fig10_tau1.csv", "fig11_F4.csv", "fig12_F7.csv")):
         header, d = numeric(out / name)
@@ -327,7 +327,7 @@ def test_report_cites_files_of_the_repository(paper_run):
 def test_params_file_changes_the_numbers(paper_run, tmp_path):
     out0, _, _ = paper_run
     pfile = tmp_path / "heavy.toml"
-    hydroarm.Arm(m5=80.0, l11=0.32, l10=0.38).to_file(pfile)
+    hydroarm.paper.arm(m5=80.0, l11=0.32, l10=0.38).to_file(pfile)
     out = tmp_path / "heavy"
     rc, stdout, stderr = run_cli("paper", "--out", str(out), "--params", str(pfile), "--no-figures", "-q")
     assert rc == 0, stderr

@@ -76,7 +76,7 @@ def test_id_columns_by_name():
     arm = hydroarm.Arm.preset(CRANE)
     qd = np.array([0.1, 0.01, -0.02])
     qdd = np.array([0.0, 0.05, 0.1])
-    from hydroarm.analysis import coordinate_columns, rate_columns
+    from hydroarm.columns import coordinate_columns, rate_columns
 
     names = coordinate_columns(arm) + rate_columns(arm, 1) + rate_columns(arm, 2)
     values = np.r_[Q_CRANE, qd, qdd]

@@ -177,7 +177,7 @@ fn simulate_with_a_tiny_dead_point_margin() {
     }
     let arm = hydroarm::paper::arm(&Params { dead_point_margin: 1e-9, ..Params::default() }).unwrap();
     let r = arm.simulate(
-        hydroarm::simulate::paper_forces,
+        hydroarm::paper::force_law,
         (0.0, 0.1),
         &Vector3::new(0.0, 0.2, 0.2),
         &Vector3::zeros(),

@@ -12,3 +12,4 @@ mod found_bugs;
 mod soak_bugs;
 mod threads;
 mod description_messages;
+mod integrate_shared;

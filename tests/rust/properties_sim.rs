@@ -196,7 +196,7 @@ proptest! {
         opts.integrator.min_step = min_step;
         opts.integrator.max_steps = max_steps;
         let t_span = (0.0, 0.2);
-        let sim = run("simulate", || arm.simulate(hydroarm::simulate::paper_forces, t_span, &q0, &qd0, &opts))?.unwrap();
+        let sim = run("simulate", || arm.simulate(hydroarm::paper::force_law, t_span, &q0, &qd0, &opts))?.unwrap();
         well_formed(&sim, t_span, true)?;
         prop_assert!(sim.n_accepted <= max_steps, "{} accepted steps > budget {max_steps}", sim.n_accepted);
         match &sim.status {
@@ -236,7 +236,7 @@ proptest! {
         opts.terminal = arm.limit_names()[..6].iter().zip(terminal).filter(|(_, on)| *on).map(|(n, _)| n.clone()).collect();
         let every_step = t_eval.is_none();
         opts.t_eval = t_eval;
-        let r = run("simulate", || arm.simulate(hydroarm::simulate::paper_forces, t_span, &q, &qd, &opts))?;
+        let r = run("simulate", || arm.simulate(hydroarm::paper::force_law, t_span, &q, &qd, &opts))?;
         match r {
             Ok(sim) => {
                 if t_span.0.is_finite() && t_span.1.is_finite() {

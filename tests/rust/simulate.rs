@@ -3,7 +3,8 @@
 //! trip, limit crossings and every way a run can end.
 
 use crate::common::{c3, v3};
-use hydroarm::simulate::{paper_forces, SimOptions, SimStatus, Simulation};
+use hydroarm::paper::force_law;
+use hydroarm::simulate::{SimOptions, SimStatus, Simulation};
 use hydroarm::{paper, Arm, Coords, Error, Vector3};
 use std::convert::Infallible;
 use std::f64::consts::PI;
@@ -29,7 +30,7 @@ fn max_residual<E>(sim: &Simulation<E>) -> f64 {
 fn paper_case(rtol: f64, atol: f64, t_eval: Option<Vec<f64>>) -> Simulation<Infallible> {
     let (q0, qd0) = paper::fd_initial_state();
     let opts = SimOptions { t_eval, ..tolerances(rtol, atol) };
-    Arm::default().simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &opts).unwrap()
+    Arm::default().simulate(force_law, (0.0, 1.0), &q0, &qd0, &opts).unwrap()
 }
 
 /// The name of the limit a run stopped at, and when.
@@ -89,7 +90,7 @@ fn paper_forward_dynamics_case() {
     let (q0, qd0) = paper::fd_initial_state();
     let mut opts = tolerances(1e-10, 1e-12);
     opts.integrator.first_step = Some(0.5);
-    let c = Arm::default().simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &opts).unwrap();
+    let c = Arm::default().simulate(force_law, (0.0, 1.0), &q0, &qd0, &opts).unwrap();
     let (lc, tc) = stopped(&c);
     assert_eq!(lc, "loop2_dead_point");
     eprintln!("  with a first step of 0.5 s: {} rejected attempts, dead point at {tc:.12} s", c.n_rejected);
@@ -256,7 +257,7 @@ fn slew_limit_crossed_out_and_back() {
 fn terminal_limit_at_the_start() {
     // The paper case with d4_min terminal: it ends at t = 0.
     let (q0, qd0) = paper::fd_initial_state();
-    let sim = Arm::default().simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &defaults().terminal("d4_min")).unwrap();
+    let sim = Arm::default().simulate(force_law, (0.0, 1.0), &q0, &qd0, &defaults().terminal("d4_min")).unwrap();
     assert_eq!(sim.status, SimStatus::Stopped { limit: 2, name: "d4_min".into(), t: 0.0 });
     assert_eq!(sim.t, [0.0]);
     assert_eq!(sim.q_final.as_slice(), q0.as_slice());
@@ -272,7 +273,7 @@ fn output_at_requested_times() {
     // The dense output agrees with runs that end (on a step) at those times.
     let (q0, qd0) = paper::fd_initial_state();
     for (&t, q) in sim.t.iter().zip(&sim.q).skip(1) {
-        let end = Arm::default().simulate(paper_forces, (0.0, t), &q0, &qd0, &tolerances(1e-12, 1e-14)).unwrap();
+        let end = Arm::default().simulate(force_law, (0.0, t), &q0, &qd0, &tolerances(1e-12, 1e-14)).unwrap();
         assert_eq!((end.status, end.t_final), (SimStatus::Completed, t));
         assert!(q.max_abs_diff(&end.q_final) < 1e-9, "t = {t}: {:e}", q.max_abs_diff(&end.q_final));
     }
@@ -292,7 +293,7 @@ fn failing_force_laws_end_with_a_named_status() {
     assert!(sim.q.iter().chain(&sim.qd).all(|v| v.iter().all(|x| x.is_finite())));
     assert!(sim.status.to_string().contains("tau_q[1] = NaN"), "{}", sim.status);
     // The solution so far is the good law's, step for step.
-    let good = arm.simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &opts).unwrap();
+    let good = arm.simulate(force_law, (0.0, 1.0), &q0, &qd0, &opts).unwrap();
     assert_eq!(sim.t[..], good.t[..sim.t.len()]);
     assert_eq!(sim.q[..], good.q[..sim.q.len()]);
 
@@ -313,7 +314,7 @@ fn failing_force_laws_end_with_a_named_status() {
 
     // A step budget that runs out.
     let tight = SimOptions { integrator: hydroarm::integrate::Options { max_steps: 5, ..opts.integrator }, ..opts.clone() };
-    let sim = arm.simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &tight).unwrap();
+    let sim = arm.simulate(force_law, (0.0, 1.0), &q0, &qd0, &tight).unwrap();
     assert!(matches!(sim.status, SimStatus::MaxStepsExceeded { max_steps: 5, .. }));
     assert_eq!(sim.t.len(), 6);
 
@@ -322,14 +323,14 @@ fn failing_force_laws_end_with_a_named_status() {
     // ~1e-280 s, whose error rounds to nothing, pass the test: the step
     // budget catches the crawl.
     let impossible = hydroarm::integrate::Options { rtol: 0.0, atol: hydroarm::integrate::Atol::Scalar(1e-300), max_steps: 2000, ..opts.integrator };
-    let sim = arm.simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &SimOptions { integrator: impossible, ..opts.clone() }).unwrap();
+    let sim = arm.simulate(force_law, (0.0, 1.0), &q0, &qd0, &SimOptions { integrator: impossible, ..opts.clone() }).unwrap();
     assert!(matches!(sim.status, SimStatus::MaxStepsExceeded { max_steps: 2000, t } if t < 1e-200), "{:?}", sim.status);
     // Away from t = 0 the floor is 10 ulp of t, and it underflows.
-    let sim = arm.simulate(paper_forces, (1.0, 2.0), &q0, &qd0, &SimOptions { integrator: impossible, ..opts.clone() }).unwrap();
+    let sim = arm.simulate(force_law, (1.0, 2.0), &q0, &qd0, &SimOptions { integrator: impossible, ..opts.clone() }).unwrap();
     assert!(matches!(sim.status, SimStatus::StepUnderflow { t: 1.0, .. }), "{:?}", sim.status);
     // A minimum step too large for the approach to the dead point.
     let coarse = hydroarm::integrate::Options { min_step: 1e-3, ..opts.integrator };
-    let sim = arm.simulate(paper_forces, (0.0, 1.0), &q0, &qd0, &SimOptions { integrator: coarse, ..opts }).unwrap();
+    let sim = arm.simulate(force_law, (0.0, 1.0), &q0, &qd0, &SimOptions { integrator: coarse, ..opts }).unwrap();
     assert!(matches!(sim.status, SimStatus::StepUnderflow { .. }), "{:?}", sim.status);
     eprintln!("min_step 1e-3: {} at t = {:.4} s", sim.status, sim.t_final);
 }
@@ -338,7 +339,7 @@ fn failing_force_laws_end_with_a_named_status() {
 fn invalid_starts_and_options_are_errors() {
     let arm = Arm::default();
     let z = Vector3::zeros();
-    let run = |q0: Vector3, qd0: Vector3, opts: &SimOptions| arm.simulate(paper_forces, (0.0, 1.0), &q0, &qd0, opts).map(|_| ());
+    let run = |q0: Vector3, qd0: Vector3, opts: &SimOptions| arm.simulate(force_law, (0.0, 1.0), &q0, &qd0, opts).map(|_| ());
     let d = defaults();
     // Loop 1 closes only up to d4 = 0.3 (its dead point).
     assert!(matches!(run(Vector3::new(0.0, 0.35, 0.1), z, &d), Err(Error::OutOfAssembly { lp, .. }) if lp.number == 1));
@@ -350,7 +351,7 @@ fn invalid_starts_and_options_are_errors() {
     let bad = defaults().t_eval(vec![0.5, 2.0]);
     assert!(matches!(run(Vector3::new(0.0, 0.1, 0.1), z, &bad), Err(Error::InvalidOption { name: "t_eval", .. })));
     assert!(matches!(
-        arm.simulate(paper_forces, (0.0, f64::NAN), &Vector3::new(0.0, 0.1, 0.1), &z, &d),
+        arm.simulate(force_law, (0.0, f64::NAN), &Vector3::new(0.0, 0.1, 0.1), &z, &d),
         Err(Error::NonFinite { name: "t_span", .. })
     ));
 }

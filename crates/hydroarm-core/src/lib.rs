@@ -67,7 +67,7 @@ pub use error::{Error, LoopRef, Name, Result, Triangle, Unreachable};
 pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Method, Reach};
 pub use hydraulics::inverse::HydraulicForces;
 pub use hydraulics::rhs::{Command, HState};
-pub use hydraulics::simulate::{ValveSimOptions, ValveSimulation};
+pub use simulate::{ValveSimOptions, ValveSimulation};
 pub use kinematics::Points;
 pub use check_route::{NewtonSolve, Projected};
 pub use model::arm::Arm;

@@ -233,15 +233,18 @@ pub fn valve_sim_options(mut kw: Keywords<'_>, every: &[String]) -> PyResult<Val
         kw.refuse(name, "is an option of the force-driven simulation only; a valve-driven run takes max_step")?;
     }
     let mut o = ValveSimOptions::default();
+    // The integrator's atol is the one on q and q̇; pressures and energy
+    // integrals have theirs beside it.
+    let mut atol_q = scalar(&o.integrator.atol);
     if let Some(v) = kw.number("rtol")? {
-        o.rtol = v;
+        o.integrator.rtol = v;
     }
     if let Some(v) = kw.take("atol") {
         if let Ok(d) = v.cast::<PyDict>() {
             for (key, value) in d.iter() {
                 let key: String = key.extract()?;
                 let slot = match key.as_str() {
-                    "q" => &mut o.atol_q,
+                    "q" => &mut atol_q,
                     "p" => &mut o.atol_p,
                     "e" => &mut o.atol_e,
                     other => {
@@ -254,19 +257,20 @@ pub fn valve_sim_options(mut kw: Keywords<'_>, every: &[String]) -> PyResult<Val
                 *slot = value.extract().map_err(|_| type_error(&format!("atol[{key:?}]"), "a number", &value))?;
             }
         } else {
-            o.atol_q = v.extract().map_err(|_| {
+            atol_q = v.extract().map_err(|_| {
                 InputError::new_err("atol of a valve-driven run must be a number (on q and qd) or a dict with keys 'q', 'p', 'e'")
             })?;
         }
     }
+    o.integrator.atol = Atol::Scalar(atol_q);
     if let Some(v) = kw.number("max_step")? {
-        o.max_step = v;
+        o.integrator.max_step = v;
     }
     if let Some(v) = kw.count("max_steps")? {
-        o.max_steps = v;
+        o.integrator.max_steps = v;
     }
     if let Some(m) = kw.method()? {
-        o.method = m;
+        o.integrator.method = m;
     }
     if let Some(v) = kw.flag("end_stops")? {
         o.end_stops = v;
@@ -308,15 +312,23 @@ pub fn sim_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 pub fn valve_sim_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let o = ValveSimOptions::default();
     let d = PyDict::new(py);
-    d.set_item("rtol", o.rtol)?;
+    d.set_item("rtol", o.integrator.rtol)?;
     let atol = PyDict::new(py);
-    atol.set_item("q", o.atol_q)?;
+    atol.set_item("q", scalar(&o.integrator.atol))?;
     atol.set_item("p", o.atol_p)?;
     atol.set_item("e", o.atol_e)?;
     d.set_item("atol", atol)?;
-    d.set_item("max_step", o.max_step)?;
-    d.set_item("max_steps", o.max_steps)?;
+    d.set_item("max_step", o.integrator.max_step)?;
+    d.set_item("max_steps", o.integrator.max_steps)?;
     d.set_item("end_stops", o.end_stops)?;
-    d.set_item("method", method_name(o.method))?;
+    d.set_item("method", method_name(o.integrator.method))?;
     Ok(d)
+}
+
+/// The scalar of an atol (the first component of a per-component one).
+fn scalar<const N: usize>(a: &Atol<N>) -> f64 {
+    match a {
+        Atol::Scalar(a) => *a,
+        Atol::PerComponent(v) => v[0],
+    }
 }

@@ -155,6 +155,13 @@ impl Arm {
         Ok(State { closure, qd: Coords::from_slice(qd).unwrap_or(Coords::zeros(0)), energy, mass, bias, slews: self.m.slew })
     }
 
+    /// The energies and the closed loops at (q, q̇), from one velocity pass
+    /// (a dead point is an error, as for rates).
+    pub fn energy_and_closure(&self, q: &[f64], qd: &[f64]) -> Result<(Energy, Closure)> {
+        let (energy, swept) = self.energy_pass::<true>(q, qd)?;
+        Ok((energy, self.closure_of(q, swept)))
+    }
+
     /// Refills `state` at (q, q̇) in place (as [`Arm::state`]); on an error
     /// `state` keeps what it held.
     pub fn update_state(&self, state: &mut State, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<()> {

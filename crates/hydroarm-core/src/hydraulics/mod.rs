@@ -7,10 +7,11 @@
 //!   flows;
 //! - [`inverse`]: hydraulic inverse dynamics — the pressures, flows and
 //!   power a motion needs (real-time safe);
-//! - [`rhs`]: the valve-driven model's state and its derivative;
-//! - [`simulate`]: valve-driven simulation.
+//! - [`rhs`]: the valve-driven model's state and its derivative.
+//!
+//! The valve-driven simulation is in [`crate::simulate`], beside the
+//! force-driven one.
 
 pub mod inverse;
 pub mod laws;
 pub mod rhs;
-pub mod simulate;

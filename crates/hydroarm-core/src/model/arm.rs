@@ -10,6 +10,7 @@ use crate::description::{Description, Warning};
 use crate::model::compile::Names;
 use crate::model::hydraulics::Hydraulics;
 use crate::model::{FrameRef, Mechanism};
+use std::sync::Arc;
 
 /// A hydraulic arm of the class of docs/model.md: an optional slewing base,
 /// a chain of 1 to 6 links in the vertical arm plane, each driven by one
@@ -32,8 +33,12 @@ use crate::model::{FrameRef, Mechanism};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arm {
     pub(crate) m: Mechanism,
-    desc: Description,
-    pub(crate) names: Names,
+    // Shared, so that a copy of the arm with another dead-point margin (the
+    // simulations' inner arm) allocates nothing: the compiled model and the
+    // hydraulic data are plain fixed-size values, the rest is reference
+    // counted.
+    desc: Arc<Description>,
+    pub(crate) names: Arc<Names>,
     warnings: Vec<Warning>,
     /// The compiled hydraulic data, if the description has them.
     pub(crate) hydraulics: Option<Hydraulics>,
@@ -43,12 +48,21 @@ impl Arm {
     /// The arm of a compiled model and the description it came from, with
     /// no warnings yet (the build step checks the rest and adds them).
     pub(crate) fn compiled(m: Mechanism, desc: Description, names: Names, hydraulics: Option<Hydraulics>) -> Arm {
-        Arm { m, desc, names, warnings: Vec::new(), hydraulics }
+        Arm { m, desc: Arc::new(desc), names: Arc::new(names), warnings: Vec::new(), hydraulics }
     }
 
     /// Adds a warning of the build step.
     pub(crate) fn warn(&mut self, w: Warning) {
         self.warnings.push(w);
+    }
+
+    /// The same arm with dead-point margin `margin` on |sin μ| (the
+    /// simulations evaluate trial stages with half the margin, so that the
+    /// margin crossing is located, not refused). Allocates nothing.
+    pub(crate) fn with_margin(&self, margin: f64) -> Arm {
+        let mut a = self.clone();
+        a.m.margin = margin;
+        a
     }
 
     /// Completes the warnings once every check has run (see
