@@ -22,7 +22,7 @@
 //! makes this faster than the partial-velocity sweep of [`crate::pass::kane`]
 //! (the general route, which handles any arm and checks this one).
 
-use crate::error::{Error, Result, Triangle};
+use crate::error::{Result, Triangle};
 use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, perp, Rot, V2};
 use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
@@ -562,7 +562,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
     let vv = vk * vk;
     let link = match &j.drive {
         Drive::Direct(t) => {
-            let f = fixed(t, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Cylinder, dk, lo, hi))?;
+            let f = fixed(t, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Cylinder, dk, lo, hi))?;
             check(m, k, dk, f.sin_mu, Triangle::Cylinder)?;
             let link = parent.child(&t.pivot, t.pivot_on_axis, &f.rel, f.th1 * vk, f.th1 * ak + f.th2 * vv);
             acc.th1s[k] = f.th1;
@@ -580,7 +580,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
             link
         }
         Drive::FourBar { rocker, coupler, coupler_len, rocker_body, coupler_body, .. } => {
-            let fr = fixed(rocker, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Cylinder, dk, lo, hi))?;
+            let fr = fixed(rocker, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Cylinder, dk, lo, hi))?;
             check(m, k, dk, fr.sin_mu, Triangle::Cylinder)?;
             // H = J + r_H turns with the rocker.
             let jh = perp(&fr.r);
@@ -592,7 +592,7 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
             let b2 = w.norm_squared();
             let b = b2.sqrt();
             let (a, lc) = (ct.a, *coupler_len);
-            let (cg, sg, _) = moving_angle(a, b, b2, lc).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, Triangle::Coupler, dk, lo, hi))?;
+            let (cg, sg, _) = moving_angle(a, b, b2, lc).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Coupler, dk, lo, hi))?;
             let wh = w * (1.0 / b);
             let ur = wh * cg + perp(&wh) * (ct.sigma * sg);
             let rel = if ct.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { ur_minus(&ur, &ct.x_dir) };

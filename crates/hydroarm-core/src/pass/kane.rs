@@ -30,7 +30,7 @@
 
 use crate::error::{Result, Triangle};
 use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
-use crate::model::{Drive, Joint, MassProps, Mechanism, Tri};
+use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, perp, Rot, V2};
 
 /// A frame of the arm plane: origin, rotation, and (for K > 0) the partial
@@ -415,13 +415,13 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let (frame, sin_mu, cos_mu, rel, cyl_rel, x) = if t.fixed {
                     let p = if want_cyl { parent.point(&t.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     let f = solve_fixed::<K, RATES>(t, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
+                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
                     let x = if want_cyl { f.frame.point(&t.x) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel, x)
                 } else {
                     let p = p_frame(&out).point(&j.p);
                     let o = parent.point(&t.pivot);
-                    let tri = solve_tri::<K, RATES>(t, &o, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
+                    let tri = solve_tri::<K, RATES>(t, &o, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
                     if want_cyl {
                         cyl = Frame::two_point(&p, &tri.x, false);
                     }
@@ -456,12 +456,12 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let (rframe, sin_r, cos_r, rrel, cyl_rel) = if rocker.fixed {
                     let p = if want_cyl { parent.point(&rocker.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
                     let f = solve_fixed::<K, RATES>(rocker, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
+                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
                     (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel)
                 } else {
                     let p = p_frame(&out).point(&j.p);
                     let jp = parent.point(&rocker.pivot);
-                    let rk = solve_tri::<K, RATES>(rocker, &jp, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Cylinder, stroke, lo, hi))?;
+                    let rk = solve_tri::<K, RATES>(rocker, &jp, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
                     if want_cyl {
                         cyl = Frame::two_point(&p, &rk.x, false);
                     }
@@ -474,7 +474,7 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 let h = rframe.point(&rocker.x);
                 let o = parent.point(&coupler.pivot);
                 let clen = Len { l: *coupler_len, dl: [0.0; K], ld: 0.0, ldd: 0.0 };
-                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen).map_err(|(lo, hi)| out_of_assembly(j, m.margin, Triangle::Coupler, stroke, lo, hi))?;
+                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Coupler, stroke, lo, hi))?;
                 check(cp.sin_mu, Triangle::Coupler)?;
                 out.links[k] = cp.frame;
                 if V::STATES {

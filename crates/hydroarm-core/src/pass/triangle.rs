@@ -45,17 +45,19 @@ pub(crate) fn moving_angle(a: f64, b: f64, b2: f64, l: f64) -> Result<(f64, f64,
 }
 
 /// The error for joint `j`'s loop failing to close at stroke `d` (m), the
-/// third side outside [L_min, L_max]. A stroke on the domain's edge to
-/// within rounding is a dead point instead: another sum of the same terms
-/// may just close it there, and every route must say the same.
+/// third side outside [L_min, L_max]. For a call that needs rates
+/// (`rates`), a stroke on the domain's edge to within rounding is a dead
+/// point instead: another sum of the same terms may just close it there,
+/// flagged, and every rate-level route must then refuse it the same way.
+/// Position-level calls refuse it as outside.
 #[cold]
-pub(crate) fn out_of_assembly(j: &Joint, margin: f64, triangle: Triangle, d: f64, lmin: f64, lmax: f64) -> Error {
+pub(crate) fn out_of_assembly(j: &Joint, margin: f64, rates: bool, triangle: Triangle, d: f64, lmin: f64, lmax: f64) -> Error {
     let (min, max) = match (triangle, &j.drive) {
         (Triangle::Coupler, Drive::FourBar { domain, .. }) => *domain,
         _ => (lmin - j.l0, lmax - j.l0),
     };
     let hair = 1e-9 * (1.0 + min.abs() + max.abs());
-    if d >= min - hair && d <= max + hair {
+    if rates && d >= min - hair && d <= max + hair {
         return dead_point(j.loop_ref, j.coordinate, d, triangle, 0.0, margin);
     }
     Error::OutOfAssembly { lp: j.loop_ref, triangle, stroke: j.coordinate, value: d, min, max }
