@@ -387,3 +387,87 @@ fn steps_are_unchanged_to_the_bit() {
         }
     }
 }
+
+// ------------------------------------------- the two simulations' options
+
+use hydroarm::simulate::{SimOptions, SimStatus};
+use hydroarm::{Arm, Command, Coords, Error, HState, ValveSimOptions};
+
+/// The paper's arm at rest mid-stroke, held by its gravity forces
+/// (force-driven) or by closed valves at the holding pressures
+/// (valve-driven).
+fn paper_runs() -> (Arm, Coords, Coords, HState) {
+    let arm = Arm::preset("my-hoan-2019").unwrap();
+    let (q0, qd0) = (Coords::from([0.0, 0.15, 0.2]), Coords::from([0.0; 3]));
+    let hold = arm.hydraulic_inverse_dynamics(&q0, &[0.0; 3], &[0.0; 3]).unwrap();
+    let y0 = arm.hydraulic_state(q0.as_slice(), &[0.0; 3], hold.p_a(), hold.p_b(), None).unwrap();
+    (arm, q0, qd0, y0)
+}
+
+fn closed(_t: f64, _q: &Coords, _qd: &Coords, _pa: &[f64], _pb: &[f64]) -> Result<Command, Error> {
+    Ok(Command::closed(2))
+}
+
+/// Both option types carry the integrator's options whole: a step budget,
+/// the method and the tolerances set the same way act the same way in both
+/// simulations (before, the valve-driven one had only rtol, max_step and
+/// max_steps of them).
+#[test]
+fn both_simulations_take_the_integrator_options_whole() {
+    let (arm, q0, qd0, y0) = paper_runs();
+    let hold = |_t: f64, q: &Coords, _qd: &Coords| arm.gravity(q);
+    for method in [Method::Rk45, Method::Rodas4] {
+        let mut force = SimOptions::with_tolerances(1e-9, 1e-11).method(method);
+        force.integrator.max_steps = 3;
+        let mut valve = ValveSimOptions::with_tolerances(1e-9, 1e-11).method(method);
+        valve.integrator.max_steps = 3;
+        assert_eq!((force.integrator.rtol, valve.integrator.rtol), (1e-9, 1e-9));
+        let a = arm.simulate(hold, (0.0, 1.0), &q0, &qd0, &force).unwrap();
+        let b = arm.simulate_valves(closed, (0.0, 1.0), &y0, &valve).unwrap();
+        for (status, n) in [(&a.status, a.n_accepted), (&b.status, b.n_accepted)] {
+            assert!(matches!(status, SimStatus::MaxStepsExceeded { max_steps: 3, .. }), "{method:?}: {status}");
+            assert_eq!(n, 3, "{method:?}");
+        }
+        // An option the valve-driven run could not take before: the first
+        // step, here larger than the whole budget's reach otherwise.
+        valve.integrator.max_steps = 1;
+        valve.integrator.first_step = Some(1e-7);
+        let c = arm.simulate_valves(closed, (0.0, 1.0), &y0, &valve).unwrap();
+        assert!(c.t_final <= 1e-7 && c.t_final > 0.0, "{method:?}: {}", c.t_final);
+    }
+}
+
+/// Bad group tolerances and unknown terminal names are errors that name
+/// the bad value (and, for a name, every known one), in both simulations.
+#[test]
+fn bad_simulation_options_are_named() {
+    let (arm, q0, qd0, y0) = paper_runs();
+    let hold = |_t: f64, q: &Coords, _qd: &Coords| arm.gravity(q);
+    for (field, value) in [("atol_p", -1.0), ("atol_e", f64::NAN), ("atol_p", f64::INFINITY)] {
+        let mut o = ValveSimOptions::default();
+        if field == "atol_p" { o.atol_p = value } else { o.atol_e = value }
+        match arm.simulate_valves(closed, (0.0, 1.0), &y0, &o) {
+            Err(Error::InvalidOption { name, value: v, .. }) => {
+                assert_eq!(name, field);
+                assert!(v.to_bits() == value.to_bits(), "{v}");
+            }
+            other => panic!("{field} = {value}: {:?}", other.map(|s| s.status)),
+        }
+    }
+    let force = SimOptions::default().terminal("d9_min");
+    match arm.simulate(hold, (0.0, 1.0), &q0, &qd0, &force) {
+        Err(Error::UnknownName { kind: "limit", name, known }) => {
+            assert_eq!(name, "d9_min");
+            assert_eq!(known, arm.limit_names().join(", "));
+        }
+        other => panic!("{:?}", other.map(|s| s.status)),
+    }
+    let valve = ValveSimOptions::default().terminal("d9_a_relief");
+    match arm.simulate_valves(closed, (0.0, 1.0), &y0, &valve) {
+        Err(Error::UnknownName { kind: "event", name, known }) => {
+            assert_eq!(name, "d9_a_relief");
+            assert_eq!(known, arm.valve_event_names().join(", "));
+        }
+        other => panic!("{:?}", other.map(|s| s.status)),
+    }
+}

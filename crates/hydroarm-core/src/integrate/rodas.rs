@@ -216,7 +216,7 @@ impl<const N: usize> Rodas4<N> {
                 Err(Fail::Eval(e)) => return Attempt::Halve(Some(e.into_step_error())),
                 Err(Fail::Singular) => return Attempt::Halve(None),
             };
-            if !(err < 1.0) {
+            if err.is_nan() || err >= 1.0 {
                 return Attempt::Norm(err);
             }
             // f at the new point: the next step's first stage and the

@@ -69,11 +69,10 @@ pub struct ValveSimOptions {
     /// Whether the end-stop cushions act (as [`SimOptions::end_stops`]).
     /// Default true.
     pub end_stops: bool,
-    /// Absolute tolerance of the chamber (and pump) pressures, Pa (≥ 0;
-    /// > 0 where rtol = 0).
-    /// Default 1e-2.
+    /// Absolute tolerance of the chamber (and pump) pressures, Pa (≥ 0,
+    /// and positive where rtol = 0). Default 1e-2.
     pub atol_p: f64,
-    /// Absolute tolerance of the energy integrals, J (≥ 0; > 0
+    /// Absolute tolerance of the energy integrals, J (≥ 0, and positive
     /// where rtol = 0). Default 1e-6.
     pub atol_e: f64,
 }

@@ -158,7 +158,7 @@ impl Arm {
         }
         let sol = ivp.solve()?;
         let mut status = events.status(sol.status);
-        let crossings = events.crossings(&sol.events, &split);
+        let crossings = events.crossings(&sol.events, split);
         let m = sol.t.len();
         let mut out = ValveSimulation {
             t: Vec::with_capacity(m),
