@@ -1,10 +1,10 @@
 //! criterion benchmarks of hydroarm's core, for every preset
 //! (`hydroarm::presets::NAMES`). Run, e.g.:
 //!
-//!     cargo bench --bench core -- --warm-up-time 1 --measurement-time 3
-//!     cargo bench --bench core -- --warm-up-time 1 --measurement-time 3 compact-excavator   # one preset
-//!     cargo bench --bench core -- --warm-up-time 1 --measurement-time 3 'dynamics/.*/inverse'
-//!     HYDROARM_BENCH_CLOCK=cpu cargo bench --bench core    # thread CPU time
+//!     cargo bench -p hydroarm-benches --bench core -- --warm-up-time 1 --measurement-time 3
+//!     cargo bench -p hydroarm-benches --bench core -- --warm-up-time 1 --measurement-time 3 compact-excavator   # one preset
+//!     cargo bench -p hydroarm-benches --bench core -- --warm-up-time 1 --measurement-time 3 'dynamics/.*/inverse'
+//!     HYDROARM_BENCH_CLOCK=cpu cargo bench -p hydroarm-benches --bench core    # thread CPU time
 //!     python3 benches/criterion_medians.py                 # medians, a table per preset
 //!
 //! Benchmarks are named `group/<preset>/<what>[/<set>]`.

@@ -390,3 +390,207 @@ fn malformed_parameter_files_are_errors() {
     let err = Params::load("arm.yaml").unwrap_err();
     assert!(err.to_string().contains(".toml or .json"), "{err}");
 }
+
+/// The closure, forward kinematics and derivatives of every preset and
+/// random arm of the class ([`crate::arms`]).
+mod general {
+    //! The closed-form closure against the general Newton–Raphson route, and
+    //! the forward kinematics against the independent geometry of
+    //! [`crate::arms::geometry`].
+    //!
+    //! Analytic derivatives against central differences refined by Richardson
+    //! extrapolation (error O(h⁴)): ∂z/∂q, z̈, the Jacobian J = ∂E/∂q and J̇,
+    //! each to 1e-6 relative to the largest entry of the analytic value.
+
+    use crate::arms::geometry;
+    use crate::arms::{all_cases, arm_size, full, random_q, random_qd, random_qdd, rel_err, richardson, wrap, Rng, Worst};
+    use hydroarm::Coords;
+
+    /// States per preset and per random arm.
+    fn counts() -> (usize, usize) {
+        (1000, if full() { 1000 } else { 40 })
+    }
+
+    /// `closure_newton` from a start up to 0.05 rad off in every dependent
+    /// angle, stopped at |f|∞ ≤ 1e-15 of the arm's reach (m), converges to the
+    /// closed form's z, to 1e-12 rad; the closed form's
+    /// loop-closure residual is below 1e-12 m (relative to the arm's size).
+    #[test]
+    fn closed_form_equals_newton() {
+        let (np, nr) = counts();
+        let mut wz = Worst::new("closure: closed form vs Newton, |Δz|∞ (rad)", 1e-12);
+        let mut wf = Worst::new("closure: residual |f(s)|∞ of the closed form / size", 1e-13);
+        let mut wi = Worst::new("closure: Newton iterations", 12.0);
+        for (ci, c) in all_cases().iter().enumerate() {
+            let mut rng = Rng::new(1000 + ci as u64);
+            let count = if c.preset { np } else { nr };
+            let size = arm_size(&c.arm);
+            for _ in 0..count {
+                let Some(q) = random_q(&c.arm, &mut rng, 0.05) else { panic!("{}: no state found", c.name) };
+                let cl = c.arm.closure(&q).unwrap();
+                let mut z0 = cl.z.to_vec();
+                for z in &mut z0 {
+                    *z += rng.uniform(-0.05, 0.05);
+                }
+                // Stop at a residual of a few roundings of the points'
+                // coordinates: looser, the last step's error would show in z.
+                let reach = c.arm.points(&q).unwrap().iter().fold(1.0f64, |m, p| m.max(p.norm()));
+                let nw = c.arm.closure_newton(&q, &z0, 1e-15 * reach, 100).unwrap_or_else(|e| panic!("{} at q = {q:?}: {e}", c.name));
+                let dz = nw.z.iter().zip(cl.z.iter()).map(|(a, b)| crate::arms::wrap(a - b).abs()).fold(0.0, f64::max);
+                wz.add(dz, || format!("{} q = {q:?}", c.name));
+                wi.add(nw.iterations as f64, || format!("{} q = {q:?}", c.name));
+                let f = c.arm.residual(&cl.s().to_vec()).unwrap();
+                wf.add(f.amax() / size, || format!("{} q = {q:?}", c.name));
+            }
+        }
+        wz.finish();
+        wf.finish();
+        wi.finish();
+    }
+
+    /// Every named point of the base and links, and the tool's pitch, from
+    /// `points`/`point`/`ee_position`/`tool_pitch` equal the independent
+    /// law-of-cosines geometry, to 1e-12 of the arm's size.
+    #[test]
+    fn kinematics_match_independent_geometry() {
+        let (np, nr) = counts();
+        let mut wp = Worst::new("points vs independent geometry / size", 1e-12);
+        let mut wa = Worst::new("tool pitch vs independent geometry (rad)", 1e-12);
+        for (ci, c) in all_cases().iter().enumerate() {
+            let mut rng = Rng::new(2000 + ci as u64);
+            let count = if c.preset { np / 4 } else { nr / 4 };
+            let desc = c.arm.description();
+            let table = geometry::point_table(desc);
+            let size = arm_size(&c.arm);
+            let names: Vec<String> = c.arm.point_names().map(String::from).collect();
+            for _ in 0..count {
+                let q = random_q(&c.arm, &mut rng, 0.05).unwrap();
+                let d = &q[c.arm.slews() as usize..];
+                let pose = geometry::solve(desc, d).unwrap_or_else(|| panic!("{}: the geometry does not close at {q:?}", c.name));
+                let th = if c.arm.slews() { q[0] } else { 0.0 };
+                let world = |p: geometry::P2| {
+                    if c.arm.slews() { [p[0] * th.cos(), p[0] * th.sin(), p[1]] } else { [p[0], 0.0, p[1]] }
+                };
+                let pts = c.arm.points(&q).unwrap();
+                for (name, got) in names.iter().zip(pts.iter()) {
+                    let Some((f, local)) = table.get(name) else { continue }; // the linkage pins
+                    let want = world(pose.frames[*f].at(*local));
+                    let single = c.arm.point(&q, name).unwrap();
+                    let err = (0..3).map(|r| (got[r] - want[r]).abs().max((single[r] - want[r]).abs())).fold(0.0, f64::max);
+                    wp.add(err / size, || format!("{} point {name} q = {q:?}", c.name));
+                }
+                let (tool, pitch) = geometry::tool(desc, d).unwrap();
+                let e = c.arm.ee_position(&q).unwrap();
+                let want = world(tool);
+                wp.add((0..3).map(|r| (e[r] - want[r]).abs()).fold(0.0, f64::max) / size, || format!("{} tool q = {q:?}", c.name));
+                wa.add(crate::arms::wrap(c.arm.tool_pitch(&q).unwrap() - pitch).abs(), || format!("{} q = {q:?}", c.name));
+            }
+        }
+        wp.finish();
+        wa.finish();
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let (np, nr) = (300, if full() { 1000 } else { 15 });
+        let mut wz = Worst::new("dz/dq vs differences of closure z (relative)", 1e-6);
+        let mut wa = Worst::new("z_acceleration vs d/dt z_velocity (relative)", 1e-6);
+        let mut wj = Worst::new("ee_jacobian vs differences of ee_position (relative)", 1e-6);
+        let mut wd = Worst::new("ee_jacobian_dot vs d/dt ee_jacobian (relative)", 1e-6);
+        let mut wv = Worst::new("ee_velocity = J q̇, ee_acceleration = J q̈ + J̇ q̇", 1e-12);
+        for (ci, c) in all_cases().iter().enumerate() {
+            let arm = &c.arm;
+            let n = arm.n();
+            let mut rng = Rng::new(8000 + ci as u64);
+            let count = if c.preset { np } else { nr };
+            for _ in 0..count {
+                let q = random_q(arm, &mut rng, 0.05).unwrap();
+                let qd = random_qd(arm, &mut rng, 1.0);
+                let qdd = random_qdd(arm, &mut rng);
+                // A small step: a state may lie within 1e-4 of its loop's
+                // assembly edge, where z has a square-root singularity.
+                let h = 2e-6;
+                let at = |t: f64, v: &[f64]| -> Coords {
+                    let mut x = q;
+                    for i in 0..n {
+                        x[i] += t * v[i];
+                    }
+                    x
+                };
+                // ∂z/∂q, column by column (z wrapped about the centre value).
+                let z0 = arm.closure(&q).unwrap().z;
+                let dz = arm.dz_dq(&q).unwrap();
+                let mut fd = vec![0.0; dz.nrows() * n];
+                let mut an = vec![0.0; dz.nrows() * n];
+                for j in 0..n {
+                    let mut e = vec![0.0; n];
+                    e[j] = 1.0;
+                    let col = richardson(&mut |t| arm.closure(&at(t, &e)).unwrap().z.iter().zip(z0.iter()).map(|(a, b)| wrap(a - b)).collect(), h);
+                    for i in 0..dz.nrows() {
+                        fd[j * dz.nrows() + i] = col[i];
+                        an[j * dz.nrows() + i] = dz[(i, j)];
+                    }
+                }
+                wz.add(rel_err(&an, &fd, 1e-9), || format!("{} q = {q:?}", c.name));
+                // z̈ = d/dt ż along q(t) = q + q̇t + ½q̈t², q̇(t) = q̇ + q̈t.
+                let zdd = arm.z_acceleration(&q, &qd, &qdd).unwrap();
+                // Time steps that move q by about h (q̇ may be small).
+                let (vmax, amax) = (qd.iter().fold(0.0f64, |m, x| m.max(x.abs())), qdd.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+                let ht = h / vmax.max((amax * h).sqrt());
+                let fd = richardson(
+                    &mut |t| {
+                        let mut x = q;
+                        let mut v = qd;
+                        for i in 0..n {
+                            x[i] += qd[i] * t + 0.5 * qdd[i] * t * t;
+                            v[i] += qdd[i] * t;
+                        }
+                        arm.z_velocity(&x, &v).unwrap().to_vec()
+                    },
+                    ht,
+                );
+                wa.add(rel_err(&zdd, &fd, 1e-9), || format!("{} q = {q:?} qd = {qd:?} qdd = {qdd:?}", c.name));
+                // J = ∂E/∂q.
+                let jac = arm.ee_jacobian(&q).unwrap();
+                let (mut an, mut fd) = (Vec::new(), Vec::new());
+                for j in 0..n {
+                    let mut e = vec![0.0; n];
+                    e[j] = 1.0;
+                    let col = richardson(&mut |t| arm.ee_position(&at(t, &e)).unwrap().as_slice().to_vec(), h);
+                    for r in 0..3 {
+                        an.push(jac[(r, j)]);
+                        fd.push(col[r]);
+                    }
+                }
+                wj.add(rel_err(&an, &fd, 1e-9), || format!("{} q = {q:?}", c.name));
+                // J̇ = d/dt J along q(t) = q + q̇t.
+                let jd = arm.ee_jacobian_dot(&q, &qd).unwrap();
+                let fd = richardson(
+                    &mut |t| {
+                        let j = arm.ee_jacobian(&at(t, &qd)).unwrap();
+                        (0..n).flat_map(|c| (0..3).map(move |r| (r, c))).map(|(r, c)| j[(r, c)]).collect()
+                    },
+                    h / vmax,
+                );
+                let an: Vec<f64> = (0..n).flat_map(|c| (0..3).map(move |r| (r, c))).map(|(r, c)| jd[(r, c)]).collect();
+                wd.add(rel_err(&an, &fd, 1e-9), || format!("{} q = {q:?} qd = {qd:?}", c.name));
+                // Ė = J q̇ and Ë = J q̈ + J̇ q̇.
+                let v = arm.ee_velocity(&q, &qd).unwrap();
+                let a = arm.ee_acceleration(&q, &qd, &qdd).unwrap();
+                let (mut jv, mut ja) = ([0.0; 3], [0.0; 3]);
+                for r in 0..3 {
+                    for j in 0..n {
+                        jv[r] += jac[(r, j)] * qd[j];
+                        ja[r] += jac[(r, j)] * qdd[j] + jd[(r, j)] * qd[j];
+                    }
+                }
+                wv.add(rel_err(v.as_slice(), &jv, 1e-9).max(rel_err(a.as_slice(), &ja, 1e-9)), || format!("{} q = {q:?}", c.name));
+            }
+        }
+        wz.finish();
+        wa.finish();
+        wj.finish();
+        wd.finish();
+        wv.finish();
+    }
+}
