@@ -15,8 +15,8 @@
 //! not depend on the Rust struct layout) and kept only if
 //! `Arm::from_description` accepts it.
 
-use crate::geometry::{add, cross, norm, rot, sin_at, sub, Frame2, P2};
-use crate::util::{Rng, Worst};
+use crate::arms::geometry::{add, cross, norm, rot, sin_at, sub, Frame2, P2};
+use crate::arms::{Rng, Worst};
 use hydroarm::{Arm, Coords, Description};
 use serde_json::{json, Map, Value};
 use std::f64::consts::PI;
@@ -236,7 +236,7 @@ fn candidate(seed: u64, k: usize) -> Option<(Value, Vec<LoopKind>, Vec<f64>, Vec
                 "rocker": rocker_body,
                 "coupler": coupler_body,
             });
-            home_rocker.push(Some(crate::util::wrap(alpha - frames[parent].phi)));
+            home_rocker.push(Some(crate::arms::wrap(alpha - frames[parent].phi)));
             (len, LoopKind { four_bar, barrel_frame, parent, mode, coupler_mode }, Some(lk))
         };
         let l0 = len * rng.uniform(0.55, 0.85);
@@ -265,7 +265,7 @@ fn candidate(seed: u64, k: usize) -> Option<(Value, Vec<LoopKind>, Vec<f64>, Vec
         links.push(link);
         kinds.push(kind);
         home_d.push(s_home);
-        home_theta.push(crate::util::wrap(theta));
+        home_theta.push(crate::arms::wrap(theta));
     }
     let last = k;
     add_point(&mut points, last, "T".into(), [sizes[last], rng.uniform(-0.2, 0.2) * sizes[last]]);
@@ -445,10 +445,10 @@ fn closure_at_home_is_the_home_pose() {
         let cl = r.arm.closure(&r.home_q).unwrap_or_else(|e| panic!("{}: {e}", r.summary));
         let mut at = 0;
         for (i, l) in r.loops.iter().enumerate() {
-            w.add(crate::util::wrap(cl.z[at] - r.home_theta[i]).abs(), || format!("{} loop {i} joint", r.summary));
+            w.add(crate::arms::wrap(cl.z[at] - r.home_theta[i]).abs(), || format!("{} loop {i} joint", r.summary));
             if l.four_bar {
                 let rk = r.home_rocker[i].unwrap();
-                w.add(crate::util::wrap(cl.z[at + 2] - rk).abs(), || format!("{} loop {i} rocker", r.summary));
+                w.add(crate::arms::wrap(cl.z[at + 2] - rk).abs(), || format!("{} loop {i} rocker", r.summary));
                 at += 4;
             } else {
                 at += 2;

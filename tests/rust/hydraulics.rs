@@ -391,7 +391,7 @@ fn hydraulic_validation_names_the_field() {
 /// a new user copies first).
 #[test]
 fn readme_example_arm_is_valid() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../README.md");
     let start = readme.find("```toml\n").expect("the README has a TOML example") + 8;
     let end = start + readme[start..].find("```").unwrap();
     let arm = Arm::from_toml_str(&readme[start..end]).unwrap();

@@ -1,7 +1,7 @@
 //! The shipped presets and the file formats.
 
-use crate::arms::random_arms;
-use crate::util::{presets, random_q, random_qd, random_qdd, Rng};
+use crate::arms::random::random_arms;
+use crate::arms::{presets, random_q, random_qd, random_qdd, Rng};
 use hydroarm::{presets as p, Arm, Description, Params};
 
 /// The my-hoan-2019 file is, field for field, the paper's flat parameters

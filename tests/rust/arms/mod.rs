@@ -1,7 +1,13 @@
-//! Helpers shared by the modules: a seeded PRNG, random states, error
-//! measures, Richardson differences, the list of arms under test and a
+//! The arms every general check runs on — the presets and random arms
+//! of the class (docs/model.md) — and what the checks share: a seeded
+//! PRNG, random states, error measures, Richardson differences and a
 //! recorder of the worst error of a check (printed under `--nocapture`).
+//! [`random`] builds the random arms, [`geometry`] is an independent
+//! planar model of any arm of the class.
 #![allow(dead_code)]
+
+pub mod geometry;
+pub mod random;
 
 use hydroarm::{Arm, Coords};
 
@@ -114,10 +120,10 @@ pub fn presets() -> Vec<Case> {
         .collect()
 }
 
-/// The presets and the random arms of [`crate::arms::random_arms`].
+/// The presets and the random arms of [`random::random_arms`].
 pub fn all_cases() -> Vec<Case> {
     let mut v = presets();
-    for (i, r) in crate::arms::random_arms().iter().enumerate() {
+    for (i, r) in random::random_arms().iter().enumerate() {
         v.push(Case { name: format!("random#{i} ({})", r.summary), arm: r.arm.clone(), preset: false });
     }
     v
@@ -200,4 +206,26 @@ pub fn richardson(f: &mut dyn FnMut(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
 /// Wraps an angle difference into (−π, π].
 pub fn wrap(a: f64) -> f64 {
     hydroarm::check_route::wrap_angle(a)
+}
+
+/// A length scale of the arm: the sum of its named points' distances from
+/// their frames' origins (m), at least 1.
+pub fn arm_size(arm: &hydroarm::Arm) -> f64 {
+    let d = arm.description();
+    let s: f64 = d.links.iter().flat_map(|l| l.points.values()).map(|p| p[0].hypot(p[1])).sum::<f64>()
+        + d.base.points.values().map(|p| p[0].hypot(p[1])).sum::<f64>();
+    s.max(1.0)
+}
+
+/// Random actuator forces of the size of the holding forces (and a slew
+/// torque of the size of the slew's inertia).
+pub fn random_tau(arm: &Arm, q: &[f64], rng: &mut Rng) -> Coords {
+    let g = arm.gravity(q).unwrap();
+    let m = arm.mass_matrix(q).unwrap();
+    let scale = g.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+    let mut tau = g;
+    for i in 0..arm.n() {
+        tau[i] += if arm.slews() && i == 0 { m[(0, 0)] * rng.uniform(-2.0, 2.0) } else { 0.5 * scale * rng.uniform(-1.0, 1.0) };
+    }
+    tau
 }
