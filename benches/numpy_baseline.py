@@ -2,9 +2,9 @@
 plain numpy, written the way a Python user would write them from the paper
 (My & Hoan 2019) and docs/model.md §6.2, for `benches/peers.py` to compare with.
 
-It is the *matrix route* of paper eq. (22): close the loops (MODEL.md §3),
+It is the *matrix route* of paper eq. (22): close the loops (docs/model.md §3),
 form the constraint Jacobian Φs and R = [I₃; −Φz⁻¹Φq] (np.linalg.solve on the
-4×4 Φz), Ṙq̇ from Φ̇s ṡ, the 7×7 mass matrix M(s) of the bodies of MODEL.md §4,
+4×4 Φz), Ṙq̇ from Φ̇s ṡ, the 7×7 mass matrix M(s) of the bodies of docs/model.md §6.2,
 C(s, ṡ)ṡ and g(s) from Lagrange's equations of the same bodies, and then
 
     τq = Rᵀ (M (R q̈ + Ṙ q̇) + C ṡ + g)            (inverse dynamics)
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-# The paper's parameters (MODEL.md §2, §4).
+# The paper's parameters (docs/model.md §6.2).
 PAPER = dict(
     l1=0.7, l10=0.4, l11=0.3, l2=0.6, l21=0.4, l22=0.4, l23=0.2, l3=0.4, l4=0.4,
     l5=1.2, l51=0.8, l6=0.4, l7=0.4,
@@ -50,7 +50,7 @@ def _e(*idx: int) -> np.ndarray:
 
 
 def bodies(p: dict) -> list:
-    """The six moving bodies (2..7) of MODEL.md §4 as (m, J, terms, p_φ).
+    """The six moving bodies (2..7) of docs/model.md §6.2 as (m, J, terms, p_φ).
 
     terms: a list of (r0, r_stroke_index or None, ψ coefficients): the centre
     is a fixed offset (0, h0) plus Σ (r0 + s[idx]) u(ψ·s). The fixed offset
@@ -80,7 +80,7 @@ def bodies(p: dict) -> list:
 
 
 def closure(p: dict, q: np.ndarray) -> np.ndarray:
-    """z = (θ2, θ3, θ5, θ6) in the reference assembly mode (MODEL.md §3)."""
+    """z = (θ2, θ3, θ5, θ6) in the reference assembly mode (docs/model.md §3)."""
     L1, L2 = p["l3"] + q[1], p["l6"] + q[2]
     s2 = (L1**2 - p["l11"] ** 2 - p["l22"] ** 2) / (2 * p["l11"] * p["l22"])
     c2 = np.sqrt(1 - s2**2)
@@ -282,5 +282,5 @@ def forward_dynamics_batch(p: dict, Q, QD, TAU) -> np.ndarray:
 
 
 if __name__ == "__main__":
-    # MODEL.md §6 check value: holding forces at q = (0, 0.1, 0.1).
+    # docs/model.md §6.2 check value: holding forces at q = (0, 0.1, 0.1).
     print(inverse_dynamics(PAPER, [0, 0.1, 0.1], [0, 0, 0], [0, 0, 0]), "expected (0, 1194.2755, 1029.2349)")

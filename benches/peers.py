@@ -1,4 +1,4 @@
-"""hydroarm against its peers, on the same machine in the same run (issue 7).
+"""hydroarm against its peers, on the same machine in the same run.
 
 Implementations of the same model (docs/model.md §5, paper eq. (22)):
 
@@ -100,7 +100,7 @@ def states(n: int, seed: int = 0):
 
 
 def paper_path(n: int):
-    """The paper's forward-kinematics / inverse-dynamics path (MODEL.md §6)."""
+    """The paper's forward-kinematics / inverse-dynamics path (docs/model.md §9.1)."""
     t = np.linspace(0.0, 10.0, n)
     q = np.column_stack([np.pi * t / 18, 0.1 + 0.005 * t, 0.1 + 0.02 * t])
     qd = np.tile([np.pi / 18, 0.005, 0.02], (n, 1))

@@ -15,7 +15,7 @@ Every rod has inertia diag(0, J, J), J = m len²/12, in a frame whose x is the
 rod. Cutting the loops leaves C_boom − C_cyl = 0 and G_arm − G_cyl = 0 (two
 in-plane rows each) as the closure constraints.
 
-Inverse dynamics: z(q) in closed form (MODEL.md §3, plain `math`), the
+Inverse dynamics: z(q) in closed form (docs/model.md §3, plain `math`), the
 constraint Jacobian Φ from Pinocchio's frame Jacobians, R = [I; −Φz⁻¹Φq],
 the drift γ = Φ̇ṡ from its frame accelerations at s̈ = 0, s̈ = R q̈ − [0; Φz⁻¹γ],
 then τq = Rᵀ rnea(s, ṡ, s̈). Forward dynamics, two ways: (1) M̄ = Rᵀ crba(s) R

@@ -4,7 +4,7 @@ use crate::common::{random_q, Rng};
 use core::f64::consts::PI;
 use hydroarm::{paper, Arm, AssemblyMode, Coords, Elbow, Error, IkSolution, Params, Reach, Unreachable, Vector3};
 
-/// Recovery tolerance of q on the paper's path (rad, m): the 1e-9.
+/// Recovery tolerance of q on the paper's path (rad, m).
 const PATH_TOL: f64 = 1e-9;
 /// FK of every returned solution must hit the target to this (m).
 const FK_TOL: f64 = 1e-12;

@@ -53,7 +53,7 @@ impl Rng {
     }
 }
 
-/// `HYDROARM_FULL=1`: the full counts (≥ 1000 states per random arm).
+/// `HYDROARM_FULL=1`: the full counts (≥ 1000 states per random arm).
 pub fn full() -> bool {
     std::env::var("HYDROARM_FULL").is_ok_and(|v| v == "1")
 }

@@ -5,7 +5,7 @@
 //! move (does each loop close over its stroke range?) run on the compiled
 //! mechanism, in `crate::algorithms::build`.
 
-use crate::description::{Body, Description, Inertia, Point2};
+use crate::description::{mass_left_out, Body, Description, Inertia, Point2, Warning};
 use crate::fixed::{MAX_COORDS, MAX_LINKS};
 use crate::error::{Error, LoopRef, Name, Result, NAME_CAPACITY};
 use crate::model::{Drive, FrameRef, Joint, MassProps, Mechanism, On, Tri};
@@ -629,7 +629,7 @@ pub(crate) fn finish_warnings(d: &Description, ws: &mut Vec<Warning>) {
 pub(crate) fn warnings(d: &Description) -> Vec<Warning> {
     let mut out = Vec::new();
     let mut massless = |field: String, who: String, mass: f64, length: Option<f64>, com: bool, inertia: bool| {
-        if !super::mass_left_out(mass) {
+        if !mass_left_out(mass) {
             return;
         }
         let given: Vec<&str> = [(length.is_some(), "length"), (com, "com"), (inertia, "inertia")].into_iter().filter(|(g, _)| *g).map(|(_, n)| n).collect();
