@@ -141,7 +141,8 @@ def test_flat_parameter_text():
 
 def test_saved_file_keeps_the_flat_parameters(tmp_path):
     # An arm of flat parameters is saved as a flat file (params kept); as a
-    # description on request (an equal arm, without flat parameters).
+    # description on request (an equal arm, whose flat parameters the paper
+    # adapter recognises from the description).
     arm = hydroarm.paper.arm(m3=0.0)
     flat, desc = tmp_path / "flat.toml", tmp_path / "desc.toml"
     arm.to_file(flat)
@@ -149,7 +150,7 @@ def test_saved_file_keeps_the_flat_parameters(tmp_path):
     assert "[[links]]" not in flat.read_text() and "[[links]]" in desc.read_text()
     assert hydroarm.Arm.from_file(flat).params == arm.params
     back = hydroarm.Arm.from_file(desc)
-    assert back == arm and back.params is None
+    assert back == arm and back.params == arm.params
 
 
 def test_partial_file_takes_paper_values(tmp_path):

@@ -135,7 +135,7 @@ def test_equality_and_hash():
     # an arm of flat parameters equals the arm of its description
     paper = hydroarm.paper.arm(m3=0.0)
     desc = hydroarm.Arm.from_dict(paper.description)
-    assert desc == paper and desc.params is None and hash(desc) == hash(paper)
+    assert desc == paper and desc.params == paper.params and hash(desc) == hash(paper)
     assert repr(exc) == (
         "<hydroarm.Arm 'compact-excavator': n = 4 (slew [rad], boom_cylinder [m], stick_cylinder [m], "
         f"bucket_cylinder [m]), tool {exc.tool_name}, hydraulics>"

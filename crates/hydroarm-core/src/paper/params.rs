@@ -460,8 +460,8 @@ impl Params {
     /// the `my-hoan-2019` preset), recognised from its description: `Some`
     /// exactly when [`Params::to_description`] of the recovered parameters
     /// gives the arm's description back. (l11 and l21, which the description
-    /// does not hold, come back as l1 − l10 and l2 − l23 — or as the paper's
-    /// printed values where those sides are the paper's, since 0.7 − 0.4 is
+    /// does not hold, come back as l1 − l10 and l2 − l23 rounded to 15
+    /// significant digits: the decimals a user writes, since 0.7 − 0.4 is
     /// not 0.3 in floating point.)
     pub fn of(arm: &crate::Arm) -> Option<Params> {
         Params::from_description(arm.description())
@@ -480,13 +480,15 @@ impl Params {
         let slew = d.slew.as_ref()?;
         let (l1, l10) = (point(&d.base.points, "B", 1)?, point(&d.base.points, "A", 1)?);
         let (l2, l23) = (boom.length?, point(&boom.points, "H", 0)?);
-        let paper = Params::default();
+        // 15 significant digits: a difference of two decimals of up to 15
+        // digits comes back as the decimal that was written.
+        let decimal = |x: f64| format!("{x:.14e}").parse::<f64>().unwrap_or(x);
         let p = Params {
             l1,
             l10,
-            l11: if (l1, l10) == (paper.l1, paper.l10) { paper.l11 } else { l1 - l10 },
+            l11: decimal(l1 - l10),
             l2,
-            l21: if (l2, l23) == (paper.l2, paper.l23) { paper.l21 } else { l2 - l23 },
+            l21: decimal(l2 - l23),
             l22: point(&boom.points, "C", 0)?,
             l23,
             l3: c1.closed_length,
@@ -495,13 +497,15 @@ impl Params {
             l51: point(&arm.points, "G", 0)?,
             l6: c2.closed_length,
             l7: c2.rod.length?,
-            m1: d.base.mass,
-            m2: boom.mass,
-            m3: c1.barrel.mass,
-            m4: c1.rod.mass,
-            m5: arm.mass,
-            m6: c2.barrel.mass,
-            m7: c2.rod.mass,
+            // + 0.0: a mass written as 0 is kept as −0.0 in a description
+            // (docs/model.md §2.4); the flat parameter is a plain 0.
+            m1: d.base.mass + 0.0,
+            m2: boom.mass + 0.0,
+            m3: c1.barrel.mass + 0.0,
+            m4: c1.rod.mass + 0.0,
+            m5: arm.mass + 0.0,
+            m6: c2.barrel.mass + 0.0,
+            m7: c2.rod.mass + 0.0,
             g: d.g,
             theta1_min: slew.min?,
             theta1_max: slew.max?,
