@@ -131,6 +131,46 @@ impl<const K: usize, const MASS: bool> Visit<K> for Kane<K, MASS> {
     }
 }
 
+/// The energy visitor (docs/model.md §4): T and V summed over the bodies;
+/// with `STATES` the pass also keeps the loop states (for a closure).
+struct EnergySums<const STATES: bool> {
+    w1: f64,
+    g: f64,
+    t: f64,
+    v: f64,
+}
+
+impl<const STATES: bool> EnergySums<STATES> {
+    /// The base's share, at slew rate q̇[0] (0 for a fixed base).
+    #[inline(always)]
+    fn new(m: &Mechanism, qd: &[f64]) -> Self {
+        let w1 = if m.slew { qd[0] } else { 0.0 };
+        let b = &m.base_body;
+        EnergySums { w1, g: m.g, t: 0.5 * m.base_slew_moment * w1 * w1, v: m.g * b.m * (m.base_origin[1] + b.com[1]) }
+    }
+
+    /// The sums, checked for finiteness.
+    #[inline(always)]
+    fn energy(&self) -> Result<Energy> {
+        let e = Energy { kinetic: self.t, potential: self.v, total: self.t + self.v };
+        check_result("energy", &[e.kinetic, e.potential, e.total])?;
+        Ok(e)
+    }
+}
+
+impl<const K: usize, const STATES: bool> Visit<K> for EnergySums<STATES> {
+    const BODIES: bool = true;
+    const STATES: bool = STATES;
+    #[inline(always)]
+    fn body(&mut self, _k: usize, _p: Part, f: &Frame<K>, mp: &MassProps) {
+        let c = f.point(&mp.com);
+        let (is, _) = mp.slew_moment(&f.rot);
+        let rho = c.x[0];
+        self.t += 0.5 * mp.m * (c.v.norm_squared() + rho * rho * self.w1 * self.w1) + 0.5 * (mp.izz * f.w * f.w + is * self.w1 * self.w1);
+        self.v += self.g * mp.m * c.x[1];
+    }
+}
+
 /// Solves A x = b for a symmetric positive definite A (upper triangle
 /// given) by Cholesky; `None` where a pivot is not positive (NaN included).
 #[inline(always)]
@@ -348,46 +388,26 @@ impl Arm {
 
     /// Kinetic, potential and total energy at (q, q̇) (J), docs/model.md §4.
     pub fn energy(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<Energy> {
-        Ok(self.energy_pass::<false>(q.coords(), qd.coords())?.0)
+        let (q, qd) = (q.coords(), qd.coords());
+        let d = self.strokes("q", q)?;
+        let dd = self.strokes("qd", qd)?;
+        let mut en = EnergySums::<false>::new(&self.m, qd);
+        let zero = [0.0; MAX_LINKS];
+        with_links!(self.m.k, K => {
+            sweep::<K, K, true, _>(&self.m, d, dd, &zero[..K], &mut en)?;
+        });
+        en.energy()
     }
 
     /// One velocity pass at (q, q̇) (no partials): the energies, and the
-    /// frames and (with `STATES`) the loop states it closed.
-    pub(crate) fn energy_pass<const STATES: bool>(&self, q: &[f64], qd: &[f64]) -> Result<(Energy, Swept<0, MAX_LINKS>)> {
+    /// frames and loop states it closed (for [`crate::State`]).
+    pub(crate) fn energy_pass(&self, q: &[f64], qd: &[f64]) -> Result<(Energy, Swept<0, MAX_LINKS>)> {
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
-        let w1 = if self.m.slew { qd[0] } else { 0.0 };
-        struct En<const S: bool> {
-            w1: f64,
-            g: f64,
-            t: f64,
-            v: f64,
-        }
-        impl<const K: usize, const S: bool> Visit<K> for En<S> {
-            const BODIES: bool = true;
-            const STATES: bool = S;
-            #[inline(always)]
-            fn body(&mut self, _k: usize, _p: Part, f: &Frame<K>, mp: &MassProps) {
-                let c = f.point(&mp.com);
-                let (is, _) = mp.slew_moment(&f.rot);
-                let rho = c.x[0];
-                self.t += 0.5 * mp.m * (c.v.norm_squared() + rho * rho * self.w1 * self.w1) + 0.5 * (mp.izz * f.w * f.w + is * self.w1 * self.w1);
-                self.v += self.g * mp.m * c.x[1];
-            }
-        }
-        let b = &self.m.base_body;
-        let mut en = En::<STATES> {
-            w1,
-            g: self.m.g,
-            t: 0.5 * self.m.base_slew_moment * w1 * w1,
-            v: self.m.g * b.m * (self.m.base_origin[1] + b.com[1]),
-        };
-        // Velocities need no partials: the pass carries none (K = 0).
+        let mut en = EnergySums::<true>::new(&self.m, qd);
         let zero = [0.0; MAX_LINKS];
         let swept = sweep::<0, MAX_LINKS, true, _>(&self.m, d, dd, &zero[..d.len()], &mut en)?;
-        let e = Energy { kinetic: en.t, potential: en.v, total: en.t + en.v };
-        check_result("energy", &[e.kinetic, e.potential, e.total])?;
-        Ok((e, swept))
+        Ok((en.energy()?, swept))
     }
 
     /// The loop-closure multipliers λ of M s̈ + C ṡ + g + Φsᵀλ = τ (paper

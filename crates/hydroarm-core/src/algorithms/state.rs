@@ -128,7 +128,7 @@ impl Arm {
     /// domain, a loop inside its dead-point margin, a non-finite result.
     pub fn state(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<State> {
         let (q, qd) = (q.coords(), qd.coords());
-        let (energy, swept) = self.energy_pass::<true>(q, qd)?;
+        let (energy, swept) = self.energy_pass(q, qd)?;
         let closure = self.closure_of(q, swept);
         let n = self.n();
         let s = self.m.slew as usize;
@@ -158,7 +158,7 @@ impl Arm {
     /// The energies and the closed loops at (q, q̇), from one velocity pass
     /// (a dead point is an error, as for rates).
     pub fn energy_and_closure(&self, q: &[f64], qd: &[f64]) -> Result<(Energy, Closure)> {
-        let (energy, swept) = self.energy_pass::<true>(q, qd)?;
+        let (energy, swept) = self.energy_pass(q, qd)?;
         Ok((energy, self.closure_of(q, swept)))
     }
 
