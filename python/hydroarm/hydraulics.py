@@ -31,8 +31,8 @@ def inverse_dynamics_dict(packed: np.ndarray, k: int) -> Dict[str, Any]:
     """The packed hydraulic inverse dynamics ``(1 + 11K + 4,)`` or ``(N, 1 + 11K + 4)``
     of the native module as the dict that
     :meth:`hydroarm.Arm.hydraulic_inverse_dynamics` documents: the slew
-    torque, the per-cylinder entries of :data:`_PER_CYLINDER` (``over_relief``
-    as bool, ``loaded_chamber`` as :data:`CHAMBERS` names) and the totals; for
+    torque, the per-cylinder entries of ``_PER_CYLINDER`` (``over_relief``
+    as bool, ``loaded_chamber`` as ``CHAMBERS`` names) and the totals; for
     one state the numbers are Python floats."""
     # one state: the scalars are Python floats, as elsewhere in the API
     scalar = float if packed.ndim == 1 else (lambda a: a)
@@ -56,8 +56,8 @@ class HydraulicsRun:
 
     Attributes:
         arm_name, cylinders: the arm's name and its cylinders' names.
-        traj: the :class:`Trajectory`.
-        h: :meth:`Arm.hydraulic_inverse_dynamics` of the batch: ``(N, K)``
+        traj: the :class:`~hydroarm.trajectory.Trajectory`.
+        h: :meth:`hydroarm.Arm.hydraulic_inverse_dynamics` of the batch: ``(N, K)``
             per cylinder, ``(N,)`` for the pump and the slew.
         relief: ``(K,)`` relief pressures, Pa.
         summary: per cylinder (a list of dicts, link order) and ``"pump"``:
@@ -75,13 +75,13 @@ class HydraulicsRun:
 
 
 def hydraulics(arm: Any, traj: Trajectory) -> HydraulicsRun:
-    """The pressures, flows and powers (:meth:`Arm.hydraulic_inverse_dynamics`)
+    """The pressures, flows and powers (:meth:`hydroarm.Arm.hydraulic_inverse_dynamics`)
     along ``traj``, and their peaks.
 
     Per cylinder: the peak loaded-chamber pressure (``p_loaded``) and when,
     whether and from when it is over the relief pressure (flagged, not
     refused), the peak inflow max(q_a, −q_b, 0) (what the pump feeds it,
-    m³/s), the peak |power| (W) and ∫ power dt (J). The pump: peak flow,
+    m³/s), the peak ``|power|`` (W) and ∫ power dt (J). The pump: peak flow,
     pressure and power, and the energy used ∫ pump power dt (J, trapezoid
     over the samples).
 

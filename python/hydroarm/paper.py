@@ -48,7 +48,7 @@ __all__ = [
     "fd_initial_state",
 ]
 
-#: Every flat parameter name of the paper's arm, in the model's order:
+#: Every flat parameter name of the paper's arm, in the model's order —
 #: lengths ``l1 … l7`` (m), masses ``m1 … m7`` (kg), ``g`` (m/s²), the slew
 #: and stroke limits ``theta1_min``, ``theta1_max`` (rad), ``d4_min``,
 #: ``d4_max``, ``d7_min``, ``d7_max`` (m), ``dead_point_margin`` (a bound on
@@ -157,18 +157,19 @@ def has_paper_coordinates(a: Any) -> bool:
 
 _ARM = arm()
 
-#: The paper's flat parameters by name: those of :func:`arm` without overrides.
+#: The paper's flat parameters by name, those of
+#: :func:`arm` without overrides.
 DEFAULTS: Dict[str, Union[float, str]] = params(_ARM) or {}
 
-#: Names of the points of the paper's arm that :meth:`hydroarm.Arm.points`
-#: returns, in its order: A, B (the column's pins: cylinder 1's lower pivot,
+#: Names of the points of the paper's arm, in the order that
+#: :meth:`hydroarm.Arm.points` returns them — A, B (the column's pins: cylinder 1's lower pivot,
 #: the boom pivot), C, F, H (on the boom: cylinder 1's upper pivot, the arm
 #: pivot, cylinder 2's lower pivot), E, G (on the arm: the end effector,
 #: cylinder 2's upper pivot).
 POINT_NAMES: "tuple[str, ...]" = _ARM.point_names
 
-#: Names of every limit of the paper's arm, in event order: the six slew and
-#: stroke limits, then the two dead points.
+#: Names of every limit of the paper's arm, in event order — the six slew
+#: and stroke limits, then the two dead points.
 LIMIT_NAMES: "tuple[str, ...]" = _ARM.limit_names
 
 #: The slew and stroke limits of the paper's arm, which

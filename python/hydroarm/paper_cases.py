@@ -5,7 +5,7 @@ This module holds no physics: every number comes from the native module
 and from :mod:`hydroarm.paper` (the paper's inputs and its arm). What it adds
 is the bookkeeping: time grids, the two mass cases, peaks, errors and the
 numbers the report quotes. :func:`run` returns a :class:`PaperResults`; the
-writers in :mod:`hydroarm.report` and :mod:`hydroarm.figures` turn it into
+writers in ``hydroarm.report`` and ``hydroarm.figures`` turn it into
 files.
 """
 

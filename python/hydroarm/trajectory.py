@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 
-#: How :func:`hydraulics` can take the rates and accelerations of q(t).
+#: How :func:`hydroarm.hydraulics.hydraulics` can take the rates and accelerations of q(t).
 DERIVATIVES: Tuple[str, ...] = ("spline", "central")
 
 
@@ -159,8 +159,8 @@ def demo_trajectory(arm: Any, samples: int = 401, duration: Optional[float] = No
     The paper's arm: the paper's forward-kinematics path (§2.2,
     :func:`hydroarm.paper.fk_inputs`) on [0, 10] s. Any other arm: a quintic
     rest-to-rest move s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/T, of every stroke from
-    :data:`DEMO_FROM` to :data:`DEMO_TO` of its interval (:func:`stroke_box`)
-    and of the slew from 0 to :data:`DEMO_SLEW` rad (within its limits), over
+    :data:`DEMO_FROM` to :data:`DEMO_TO` of its interval (:func:`hydroarm.workspace.stroke_box`)
+    and of the slew from 0 to ``DEMO_SLEW`` rad (within its limits), over
     T = :data:`DEMO_DURATION` s.
 
     Args:

@@ -17,8 +17,8 @@ __all__ = ["WORKSPACE_EXTREMES", "Workspace", "stroke_box", "workspace"]
 
 def stroke_box(arm: Any) -> np.ndarray:
     """``(K, 2)``: the stroke interval (m) of each cylinder that the arm can take:
-    its travel (:attr:`Arm.coordinate_limits`) within the interval where its
-    loop closes (:attr:`Arm.assembly_domain`).
+    its travel (:attr:`hydroarm.Arm.coordinate_limits`) within the interval where its
+    loop closes (:attr:`hydroarm.Arm.assembly_domain`).
 
     Raises:
         ValueError: a cylinder whose travel and assembly domain do not overlap.
@@ -68,7 +68,7 @@ class Workspace:
         boundary: ``(B, 2)`` the envelope: the outer boundary of the sampled
             region, a closed polygon (first point repeated last),
             counter-clockwise, starting at the point of maximum reach, m.
-        extremes: per name of :data:`WORKSPACE_EXTREMES`: ``value`` (m),
+        extremes: per name of ``WORKSPACE_EXTREMES``: ``value`` (m),
             ``x``, ``z`` (m), ``q`` (``(n,)``: the state that attains it).
         ground: the height that depth is measured from, m (0: the foot of
             the slew axis, the base frame's origin).
@@ -206,9 +206,9 @@ def workspace(arm: Any, samples: Optional[int] = None, edge_samples: int = 401) 
     :func:`stroke_box`; the tool point (x, z) of every grid state, and of
     every edge of the stroke box (one stroke run over its interval, the
     others at a limit, ``edge_samples`` points each: the curves an excavator's
-    spec sheet draws its envelope with), is computed by :meth:`Arm.fk`. The
-    envelope is the outer boundary of that point set (:func:`_outer_boundary`,
-    resolution :attr:`Workspace.spacing`); the maximum reach (|x|, from the
+    spec sheet draws its envelope with), is computed by :meth:`hydroarm.Arm.fk`. The
+    envelope is the outer boundary of that point set (``_outer_boundary``,
+    resolution :attr:`Workspace.spacing`); the maximum reach (``|x|``, from the
     slew axis), height (z) and depth (below z = 0, the foot of the slew axis)
     are the grid's best states refined by a pattern search within the box,
     each with the state that attains it.
