@@ -25,7 +25,7 @@
 use crate::error::{Result, Triangle};
 use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, perp, Rot, V2};
-use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
+use crate::pass::triangle::{close_fixed, close_moving, At, Refused};
 
 /// What the pass needs of a frame's absolute motion in the arm plane.
 ///
@@ -399,7 +399,7 @@ impl<const K: usize, const MASS: bool> Acc<K, MASS> {
 
 /// θ(d) of a triangle whose side O–P is fixed in the parent's frame, with
 /// θ' and θ'' in d (module docs of [`crate::pass::kane`]); also r = X − O and
-/// e = X − P in the parent's frame, e·r = a² − a b cos γ, and sin μ.
+/// e = X − P in the parent's frame, e·r = a² − a b cos γ.
 #[derive(Debug, Clone, Copy)]
 struct Fixed {
     rel: Rot,
@@ -408,7 +408,6 @@ struct Fixed {
     th1: f64,
     th2: f64,
     er: f64,
-    sin_mu: f64,
 }
 
 impl Fixed {
@@ -428,28 +427,16 @@ impl Fixed {
     }
 }
 
-/// Solved at L = d + l0 (L' = 1, L'' = 0).
+/// Solved at L = d + l0 (L' = 1, L'' = 0) through [`close_fixed`], for
+/// joint `at.j`'s loop.
 #[inline(always)]
-fn fixed(t: &Tri, l: f64, inv_l: f64) -> core::result::Result<Fixed, (f64, f64)> {
-    // The triangle's constants come precomputed (Tri::new).
-    let (cg, sg) = fixed_angle(t, l)?;
-    let ur = t.w_hat * cg + t.sigma_jw * sg;
-    let rel = if t.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { ur_minus(&ur, &t.x_dir) };
-    let den = t.sigma_ab * sg;
-    let abc = t.ab * cg;
-    let inv_den = 1.0 / den;
+fn fixed(t: &Tri, l: f64, inv_l: f64, at: &At) -> core::result::Result<Fixed, Refused> {
+    let c = close_fixed(t, l, inv_l, at)?;
+    let inv_den = 1.0 / c.den;
     // θ' = L L'/D; θ'' = (L'² − θ'² a b cos γ)/D.
     let th1 = l * inv_den;
-    let th2 = (1.0 - th1 * th1 * abc) * inv_den;
-    let r = ur * t.a;
-    Ok(Fixed { rel, r, e: r - t.w, th1, th2, er: t.aa - abc, sin_mu: t.neg_sigma_b * sg * inv_l })
-}
-
-/// The child's angle: the direction `ur` of X less X's own angle x_dir in
-/// the child's frame.
-#[inline(always)]
-fn ur_minus(ur: &V2, x_dir: &Rot) -> Rot {
-    Rot { c: ur.x * x_dir.c + ur.y * x_dir.s, s: ur.y * x_dir.c - ur.x * x_dir.s }
+    let th2 = (1.0 - th1 * th1 * c.abc) * inv_den;
+    Ok(Fixed { rel: c.rot, r: c.r, e: c.e, th1, th2, er: t.aa - c.abc })
 }
 
 /// The direction of a two-point part (P → X, length L) relative to the
@@ -461,12 +448,6 @@ fn direction(e: V2, inv_l: f64, x1: V2, x2: V2) -> (Rot, f64, f64) {
     let a1 = cross(&e, &x1) * inv_l2;
     let a2 = (cross(&e, &x2) - 2.0 * e.dot(&x1) * a1) * inv_l2;
     (Rot { c: e.x * inv_l, s: e.y * inv_l }, a1, a2)
-}
-
-/// Checks a triangle's transmission against the margin.
-#[inline(always)]
-fn check(m: &Mechanism, k: usize, d: f64, sin_mu: f64, tri: Triangle) -> Result<()> {
-    check_margin(&m.joints[k], m.margin, d, sin_mu, tri)
 }
 
 /// What a pass returns: the stroke forces (and slew torque) of the motion,
@@ -560,10 +541,10 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
     let l = j.l0 + dk;
     let inv_l = 1.0 / l;
     let vv = vk * vk;
+    let at = At { j, margin: m.margin, d: dk, triangle: Triangle::Cylinder, rates: true };
     let link = match &j.drive {
         Drive::Direct(t) => {
-            let f = fixed(t, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Cylinder, dk, lo, hi))?;
-            check(m, k, dk, f.sin_mu, Triangle::Cylinder)?;
+            let f = fixed(t, l, inv_l, &at).map_err(|why| at.refuse(why))?;
             let link = parent.child(&t.pivot, t.pivot_on_axis, &f.rel, f.th1 * vk, f.th1 * ak + f.th2 * vv);
             acc.th1s[k] = f.th1;
             if !(j.barrel.massless && j.rod.massless) {
@@ -580,28 +561,18 @@ fn step<const K: usize, const MASS: bool, P: Frame>(acc: &mut Acc<K, MASS>, m: &
             link
         }
         Drive::FourBar { rocker, coupler, coupler_len, rocker_body, coupler_body, .. } => {
-            let fr = fixed(rocker, l, inv_l).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Cylinder, dk, lo, hi))?;
-            check(m, k, dk, fr.sin_mu, Triangle::Cylinder)?;
+            let fr = fixed(rocker, l, inv_l, &at).map_err(|why| at.refuse(why))?;
             // H = J + r_H turns with the rocker.
             let jh = perp(&fr.r);
             let h = rocker.pivot + fr.r;
             let (h1, h2) = (jh * fr.th1, jh * fr.th2 - fr.r * (fr.th1 * fr.th1));
             // The coupler triangle: O fixed, P = H moving, |K − H| = ℓ_c.
             let ct = coupler;
-            let w = h - ct.pivot;
-            let b2 = w.norm_squared();
-            let b = b2.sqrt();
-            let (a, lc) = (ct.a, *coupler_len);
-            let (cg, sg, _) = moving_angle(a, b, b2, lc).map_err(|(lo, hi)| out_of_assembly(&m.joints[k], m.margin, true, Triangle::Coupler, dk, lo, hi))?;
-            let wh = w * (1.0 / b);
-            let ur = wh * cg + perp(&wh) * (ct.sigma * sg);
-            let rel = if ct.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { ur_minus(&ur, &ct.x_dir) };
-            let r = ur * a;
-            let e = r - w; // K − H
-            let den = ct.sigma * a * b * sg;
-            let inv_lc = 1.0 / lc;
-            check(m, k, dk, -ct.sigma * b * sg * inv_lc, Triangle::Coupler)?;
-            let inv_den = 1.0 / den;
+            let inv_lc = 1.0 / coupler_len;
+            let at = At { triangle: Triangle::Coupler, ..at };
+            let c = close_moving(ct, h - ct.pivot, *coupler_len, inv_lc, &at).map_err(|why| at.refuse(why))?;
+            let (rel, r, e) = (c.rot, c.r, c.e); // e = K − H
+            let inv_den = 1.0 / c.den;
             // θ' = e·H'/D; θ'' = (e·H'' + θ'² e·r − |θ' J r − H'|²)/D.
             let jr = perp(&r);
             let th1 = e.dot(&h1) * inv_den;

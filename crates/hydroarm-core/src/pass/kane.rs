@@ -29,7 +29,7 @@
 //! denominator r × e = σ a b sin γ = −a L sin μ vanishes at a dead point.
 
 use crate::error::{Result, Triangle};
-use crate::pass::triangle::{check_margin, fixed_angle, moving_angle, out_of_assembly};
+use crate::pass::triangle::{close_fixed, close_moving, At, Refused};
 use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, perp, Rot, V2};
 
@@ -160,32 +160,18 @@ pub(crate) struct TriOut<const K: usize> {
     pub cos_mu: f64,
 }
 
-/// Closes one triangle (module docs). `Err((L_min, L_max))`: the third
-/// side L is outside the triangle inequality of the two fixed sides.
+/// Closes one triangle (module docs) through [`close_moving`] and carries
+/// the partials and rates to the child's frame and its pin X.
 #[inline(always)]
-pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p: &Pt<K>, len: &Len<K>) -> core::result::Result<TriOut<K>, (f64, f64)> {
-    let w = p.x - o.x;
-    let b2 = w.norm_squared();
-    let b = b2.sqrt();
-    let (a, l) = (t.a, len.l);
-    let (cg, sg, _) = moving_angle(a, b, b2, l)?;
-    let inv_b = 1.0 / b;
-    let wh = w * inv_b;
-    let ur = wh * cg + perp(&wh) * (t.sigma * sg);
-    let r = ur * a;
-    let (xc, xs) = (t.x_dir.c, t.x_dir.s);
-    let rot = Rot { c: ur[0] * xc + ur[1] * xs, s: ur[1] * xc - ur[0] * xs };
-    let inv_l = 1.0 / l;
-    // r × e = cross(w, r) = σ a b sin γ, free of cancellation.
-    let den = t.sigma * a * b * sg;
-    let sin_mu = -t.sigma * b * sg * inv_l;
-    let cos_mu = (a - b * cg) * inv_l;
+pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p: &Pt<K>, len: &Len<K>, at: &At) -> core::result::Result<TriOut<K>, Refused> {
+    let l = len.l;
+    let c = close_moving(t, p.x - o.x, l, 1.0 / l, at)?;
+    let (r, e) = (c.r, c.e);
     let jr = perp(&r);
-    let mut frame = Frame { o: o.x, rot, d_o: o.d, v: o.v, a: o.a, ..Frame::ZERO };
+    let mut frame = Frame { o: o.x, rot: c.rot, d_o: o.d, v: o.v, a: o.a, ..Frame::ZERO };
     let mut x = Pt { x: o.x + r, d: o.d, v: o.v, a: o.a };
     if RATES {
-        let e = r - w;
-        let inv_den = 1.0 / den;
+        let inv_den = 1.0 / c.den;
         for i in 0..K {
             let dp = (l * len.dl[i] - e.dot(&(o.d[i] - p.d[i]))) * inv_den;
             frame.d_phi[i] = dp;
@@ -199,7 +185,7 @@ pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p
         x.v = o.v + jr * wc;
         x.a = o.a + jr * al - r * (wc * wc);
     }
-    Ok(TriOut { frame, x, sin_mu, cos_mu })
+    Ok(TriOut { frame, x, sin_mu: c.sin_mu, cos_mu: c.cos_mu })
 }
 
 /// A solved triangle whose side O–P is fixed in the parent's frame, with the
@@ -215,11 +201,11 @@ pub(crate) struct FixedOut<const K: usize> {
     pub cos_mu: f64,
 }
 
-/// Closes a triangle whose fixed pin P is on the parent link (module docs):
-/// solved in the parent's frame, where O and P do not move, so that
-/// θ̇ = L L̇ / D, θ̈ = (L̇² + L L̈ − θ̇² a b cos γ) / D with D = σ a b sin γ,
-/// and the cylinder's angle relative to the parent turns at
-/// ψ̇ = κ θ̇, κ = (e·r)/L², ψ̈ = (θ̈ e·r + θ̇² D − 2 L L̇ ψ̇)/L². The
+/// Closes a triangle whose fixed pin P is on the parent link (module docs)
+/// through [`close_fixed`], in the parent's frame, where O and P do not
+/// move, so that θ̇ = L L̇ / D, θ̈ = (L̇² + L L̈ − θ̇² a b cos γ) / D with
+/// D = σ a b sin γ, and the cylinder's angle relative to the parent turns
+/// at ψ̇ = κ θ̇, κ = (e·r)/L², ψ̈ = (θ̈ e·r + θ̇² D − 2 L L̇ ψ̇)/L². The
 /// absolute frames follow by adding the parent's motion. `k` is the
 /// stroke's index among the partials.
 #[inline(always)]
@@ -229,23 +215,16 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
     len: &Len<K>,
     k: usize,
     cyl: Option<(&Pt<K>, &mut Frame<K>)>,
-) -> core::result::Result<FixedOut<K>, (f64, f64)> {
-    let (a, b, l) = (t.a, t.b, len.l);
-    let (cg, sg) = fixed_angle(t, l)?;
-    let ur = t.w_hat * cg + perp(&t.w_hat) * (t.sigma * sg);
-    let (xc, xs) = (t.x_dir.c, t.x_dir.s);
-    let rel = Rot { c: ur[0] * xc + ur[1] * xs, s: ur[1] * xc - ur[0] * xs };
+    at: &At,
+) -> core::result::Result<FixedOut<K>, Refused> {
+    let l = len.l;
     let inv_l = 1.0 / l;
-    let den = t.sigma * a * b * sg;
-    let abc = a * b * cg;
-    let sin_mu = -t.sigma * b * sg * inv_l;
-    let cos_mu = (a - b * cg) * inv_l;
+    let c = close_fixed(t, l, inv_l, at)?;
+    let (den, abc) = (c.den, c.abc);
     let o = parent.point(&t.pivot);
-    let rot = parent.rot.then(&rel);
+    let rot = parent.rot.then(&c.rot);
     let mut frame = Frame { o: o.x, rot, d_o: o.d, d_phi: parent.d_phi, v: o.v, w: parent.w, a: o.a, al: parent.al };
-    // e = X − P = a u_r − w in the parent's frame; its direction.
-    let e = ur * a - t.w;
-    let cyl_rel = Rot { c: e[0] * inv_l, s: e[1] * inv_l };
+    let cyl_rel = Rot { c: c.e.x * inv_l, s: c.e.y * inv_l };
     let (mut th1, mut thd, mut thdd) = (0.0, 0.0, 0.0);
     if RATES {
         let inv_den = 1.0 / den;
@@ -261,7 +240,7 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
     if let Some((p, out)) = cyl {
         let mut f = Frame { o: p.x, rot: parent.rot.then(&cyl_rel), d_o: p.d, d_phi: parent.d_phi, v: p.v, w: parent.w, a: p.a, al: parent.al };
         if RATES {
-            let er = a * a - abc;
+            let er = t.aa - abc;
             let inv_l2 = inv_l * inv_l;
             let kappa = er * inv_l2;
             let psid = kappa * thd;
@@ -273,7 +252,7 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
         }
         *out = f;
     }
-    Ok(FixedOut { frame, rel, cyl_rel, sin_mu, cos_mu })
+    Ok(FixedOut { frame, rel: c.rot, cyl_rel, sin_mu: c.sin_mu, cos_mu: c.cos_mu })
 }
 
 /// Which part of joint k's link and loop a body is.
@@ -370,6 +349,57 @@ impl<const K: usize, const L: usize> Swept<K, L> {
     }
 }
 
+/// A loop's cylinder triangle, closed ([`Cylinder`]).
+struct Cylinder<const K: usize> {
+    /// The child's frame (the link, or a four-bar's rocker).
+    frame: Frame<K>,
+    sin_mu: f64,
+    cos_mu: f64,
+    /// The child's and the cylinder's rotations relative to the parent.
+    rel: Rot,
+    cyl_rel: Rot,
+    /// The rod pin X (only where `want_cyl`, or where P is on another link).
+    x: Pt<K>,
+}
+
+/// Closes the cylinder triangle `t` of joint k on `parent`, P at `p_local`
+/// in `p_parent` (used where P is not on the parent), at the cylinder
+/// length `len`; where `want_cyl`, fills the cylinder's frame (at P, along
+/// P → X) into `cyl`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cylinder<const K: usize, const RATES: bool>(
+    t: &Tri,
+    parent: &Frame<K>,
+    p_parent: &Frame<K>,
+    p_local: &V2,
+    len: &Len<K>,
+    k: usize,
+    want_cyl: bool,
+    at: &At,
+    cyl: &mut Frame<K>,
+) -> Result<Cylinder<K>> {
+    const fn none<const K: usize>() -> Pt<K> {
+        Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() }
+    }
+    if t.fixed {
+        let p = if want_cyl { parent.point(&t.p) } else { none() };
+        let f = solve_fixed::<K, RATES>(t, parent, len, k, want_cyl.then_some((&p, cyl)), at).map_err(|why| at.refuse(why))?;
+        let x = if want_cyl { f.frame.point(&t.x) } else { none() };
+        Ok(Cylinder { frame: f.frame, sin_mu: f.sin_mu, cos_mu: f.cos_mu, rel: f.rel, cyl_rel: f.cyl_rel, x })
+    } else {
+        let p = p_parent.point(p_local);
+        let o = parent.point(&t.pivot);
+        let tri = solve_tri::<K, RATES>(t, &o, &p, len, at).map_err(|why| at.refuse(why))?;
+        if want_cyl {
+            *cyl = Frame::two_point(&p, &tri.x, false);
+        }
+        let e = parent.rot.apply_inv(&(tri.x.x - p.x));
+        let inv = 1.0 / len.l;
+        Ok(Cylinder { frame: tri.frame, sin_mu: tri.sin_mu, cos_mu: tri.cos_mu, rel: tri.frame.rot.minus(&parent.rot), cyl_rel: Rot { c: e[0] * inv, s: e[1] * inv }, x: tri.x })
+    }
+}
+
 /// Runs the pass at strokes `d` (m), rates `dd` (m/s) and accelerations
 /// `ddd` (m/s²) (the last two are read only with `RATES`), visiting every
 /// moving body. With `RATES`, a loop inside the dead-point margin is an
@@ -404,32 +434,12 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
             len.ld = dd.get(k).copied().unwrap_or(0.0);
             len.ldd = ddd.get(k).copied().unwrap_or(0.0);
         }
-        let check = |sin_mu: f64, tri: Triangle| -> Result<()> { if RATES { check_margin(j, m.margin, stroke, sin_mu, tri) } else { Ok(()) } };
+        let at = At { j, margin: m.margin, d: stroke, triangle: Triangle::Cylinder, rates: RATES };
         let want_cyl = V::LOOPS || (V::BODIES && !(j.barrel.massless && j.rod.massless));
-        // The barrel's pin, where the cylinder's frame is wanted or the
-        // triangle needs it.
-        let p_frame = |out: &Swept<K, L>| if j.p_link == 0 { base } else { out.links[j.p_link - 1] };
         match &j.drive {
             Drive::Direct(t) => {
                 let mut cyl = Frame::ZERO;
-                let (frame, sin_mu, cos_mu, rel, cyl_rel, x) = if t.fixed {
-                    let p = if want_cyl { parent.point(&t.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
-                    let f = solve_fixed::<K, RATES>(t, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
-                    let x = if want_cyl { f.frame.point(&t.x) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
-                    (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel, x)
-                } else {
-                    let p = p_frame(&out).point(&j.p);
-                    let o = parent.point(&t.pivot);
-                    let tri = solve_tri::<K, RATES>(t, &o, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
-                    if want_cyl {
-                        cyl = Frame::two_point(&p, &tri.x, false);
-                    }
-                    let e = parent.rot.apply_inv(&(tri.x.x - p.x));
-                    let inv = 1.0 / len.l;
-                    (tri.frame, tri.sin_mu, tri.cos_mu, tri.frame.rot.minus(&parent.rot), Rot { c: e[0] * inv, s: e[1] * inv }, tri.x)
-                };
-                check(sin_mu, Triangle::Cylinder)?;
+                let Cylinder { frame, sin_mu, cos_mu, rel, cyl_rel, x } = cylinder::<K, RATES>(t, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
                 out.links[k] = frame;
                 if V::STATES {
                     out.loops[k] = LoopState { theta: rel, psi: cyl_rel, mu: (sin_mu, cos_mu), ..LoopState::NONE };
@@ -453,29 +463,14 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
             }
             Drive::FourBar { rocker, coupler, coupler_len, rocker_body, coupler_body, .. } => {
                 let mut cyl = Frame::ZERO;
-                let (rframe, sin_r, cos_r, rrel, cyl_rel) = if rocker.fixed {
-                    let p = if want_cyl { parent.point(&rocker.p) } else { Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() } };
-                    let f = solve_fixed::<K, RATES>(rocker, &parent, &len, k, want_cyl.then_some((&p, &mut cyl)))
-                        .map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
-                    (f.frame, f.sin_mu, f.cos_mu, f.rel, f.cyl_rel)
-                } else {
-                    let p = p_frame(&out).point(&j.p);
-                    let jp = parent.point(&rocker.pivot);
-                    let rk = solve_tri::<K, RATES>(rocker, &jp, &p, &len).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Cylinder, stroke, lo, hi))?;
-                    if want_cyl {
-                        cyl = Frame::two_point(&p, &rk.x, false);
-                    }
-                    let e = parent.rot.apply_inv(&(rk.x.x - p.x));
-                    let inv = 1.0 / len.l;
-                    (rk.frame, rk.sin_mu, rk.cos_mu, rk.frame.rot.minus(&parent.rot), Rot { c: e[0] * inv, s: e[1] * inv })
-                };
-                check(sin_r, Triangle::Cylinder)?;
+                let Cylinder { frame: rframe, sin_mu: sin_r, cos_mu: cos_r, rel: rrel, cyl_rel, .. } =
+                    cylinder::<K, RATES>(rocker, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
                 out.rockers[k] = rframe;
                 let h = rframe.point(&rocker.x);
                 let o = parent.point(&coupler.pivot);
                 let clen = Len { l: *coupler_len, dl: [0.0; K], ld: 0.0, ldd: 0.0 };
-                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen).map_err(|(lo, hi)| out_of_assembly(j, m.margin, RATES, Triangle::Coupler, stroke, lo, hi))?;
-                check(cp.sin_mu, Triangle::Coupler)?;
+                let cat = At { triangle: Triangle::Coupler, ..at };
+                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen, &cat).map_err(|why| cat.refuse(why))?;
                 out.links[k] = cp.frame;
                 if V::STATES {
                     let ec = parent.rot.apply_inv(&(cp.x.x - h.x)) * (1.0 / coupler_len);

@@ -4,14 +4,16 @@
 //! cos γ = (a² + b² − L²)/(2ab) and, free of cancellation near a dead point,
 //! sin γ = √((a + b − L)(a + b + L)(L − a + b)(L + a − b))/(2ab) (Heron).
 //!
-//! Every route that closes a triangle — the Kane pass, the Newton–Euler
-//! route — calls these functions, so that one rule decides which states
-//! close: the same state is accepted or refused by every route, with the
-//! same error.
+//! This file is the loop's joint model (Pinocchio's `jcalc`): every route
+//! that closes a triangle — the Kane pass, the Newton–Euler route — closes
+//! it with [`close_fixed`] or [`close_moving`] and propagates the rates its
+//! own way from the [`Closed`] geometry, so that one solver and one rule
+//! decide which states close: the same state is accepted or refused by
+//! every route, with the same error.
 
 use crate::error::{Error, LoopRef, Name, Triangle};
 use crate::model::{Drive, Joint, Tri};
-use crate::planar::{heron2, heron2_of};
+use crate::planar::{heron2, heron2_of, perp, Rot, V2};
 
 /// Rounding at a domain's edge may push |cos γ| a hair past 1.
 pub(crate) const EDGE: f64 = 1e-12;
@@ -69,11 +71,97 @@ pub(crate) fn dead_point(lp: LoopRef, stroke: Name, stroke_value: f64, triangle:
     Error::DeadPoint { lp, triangle, sin_mu_abs, margin, stroke, stroke_value }
 }
 
-/// Checks a triangle's transmission sin μ against the dead-point margin.
-#[inline(always)]
-pub(crate) fn check_margin(j: &Joint, margin: f64, d: f64, sin_mu: f64, triangle: Triangle) -> Result<(), Error> {
-    if !(sin_mu.abs() >= margin) {
-        return Err(dead_point(j.loop_ref, j.coordinate, d, triangle, sin_mu.abs(), margin));
+/// A closed triangle, in the frame its side O → P is given in (link k−1's
+/// for a fixed triangle, the arm plane's for a moving one).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Closed {
+    /// The child's rotation in that frame: the direction O → X less X's
+    /// own direction `x_dir` in the child.
+    pub rot: Rot,
+    /// r = X − O and e = X − P (m).
+    pub r: V2,
+    pub e: V2,
+    /// r × e = σ a b sin γ (m²): zero at a dead point, the denominator of
+    /// every rate.
+    pub den: f64,
+    /// a b cos γ (m²).
+    pub abc: f64,
+    /// sin μ and cos μ, μ the angle from P → X to O → X (the transmission
+    /// angle).
+    pub sin_mu: f64,
+    pub cos_mu: f64,
+}
+
+/// Which triangle of which loop is being closed, at which stroke, for the
+/// errors: joint `j`'s loop, its `triangle`, at stroke `d` (m), under the
+/// dead-point `margin`; `rates`: the call needs rates, so the margin is
+/// checked and the domain's edge is a dead point ([`out_of_assembly`]).
+#[derive(Clone, Copy)]
+pub(crate) struct At<'a> {
+    pub j: &'a Joint,
+    pub margin: f64,
+    pub d: f64,
+    pub triangle: Triangle,
+    pub rates: bool,
+}
+
+/// Why a triangle did not close, small so that the closed geometry comes
+/// back in registers; [`At::refuse`] makes the error of it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Refused {
+    /// The third side outside [L_min, L_max] (m).
+    Outside(f64, f64),
+    /// |sin μ| below the margin.
+    Dead(f64),
+}
+
+impl At<'_> {
+    /// The error for this triangle's refusal.
+    #[cold]
+    pub fn refuse(self, why: Refused) -> Error {
+        match why {
+            Refused::Outside(lmin, lmax) => out_of_assembly(self.j, self.margin, self.rates, self.triangle, self.d, lmin, lmax),
+            Refused::Dead(sin_mu) => dead_point(self.j.loop_ref, self.j.coordinate, self.d, self.triangle, sin_mu.abs(), self.margin),
+        }
     }
-    Ok(())
+
+    #[inline(always)]
+    fn check(&self, sin_mu: f64) -> Result<(), Refused> {
+        if self.rates && !(sin_mu.abs() >= self.margin) { Err(Refused::Dead(sin_mu)) } else { Ok(()) }
+    }
+}
+
+/// The child's rotation from the unit direction `ur` of O → X.
+#[inline(always)]
+fn child_rot(t: &Tri, ur: &V2) -> Rot {
+    if t.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { Rot { c: ur.x * t.x_dir.c + ur.y * t.x_dir.s, s: ur.y * t.x_dir.c - ur.x * t.x_dir.s } }
+}
+
+/// Closes a triangle whose side O–P is fixed on the parent ([`Tri`]'s
+/// constants) at third side `l` = 1/`inv_l` (m), in the parent's frame;
+/// with `at.rates`, one inside the dead-point margin is refused.
+#[inline(always)]
+pub(crate) fn close_fixed(t: &Tri, l: f64, inv_l: f64, at: &At) -> Result<Closed, Refused> {
+    let (cg, sg) = fixed_angle(t, l).map_err(|(lo, hi)| Refused::Outside(lo, hi))?;
+    let ur = t.w_hat * cg + t.sigma_jw * sg;
+    let r = ur * t.a;
+    let sin_mu = t.neg_sigma_b * sg * inv_l;
+    at.check(sin_mu)?;
+    Ok(Closed { rot: child_rot(t, &ur), r, e: r - t.w, den: t.sigma_ab * sg, abc: t.ab * cg, sin_mu, cos_mu: (t.a - t.b * cg) * inv_l })
+}
+
+/// Closes a triangle whose side w = P − O (m) moves, at third side `l` =
+/// 1/`inv_l` (m), in the frame w is given in; refused as [`close_fixed`].
+#[inline(always)]
+pub(crate) fn close_moving(t: &Tri, w: V2, l: f64, inv_l: f64, at: &At) -> Result<Closed, Refused> {
+    let b2 = w.norm_squared();
+    let b = b2.sqrt();
+    let a = t.a;
+    let (cg, sg, _) = moving_angle(a, b, b2, l).map_err(|(lo, hi)| Refused::Outside(lo, hi))?;
+    let wh = w * (1.0 / b);
+    let ur = wh * cg + perp(&wh) * (t.sigma * sg);
+    let r = ur * a;
+    let sin_mu = -t.sigma * b * sg * inv_l;
+    at.check(sin_mu)?;
+    Ok(Closed { rot: child_rot(t, &ur), r, e: r - w, den: t.sigma * a * b * sg, abc: a * b * cg, sin_mu, cos_mu: (a - b * cg) * inv_l })
 }
