@@ -440,6 +440,8 @@ mod general {
                 wz.add(dz, || format!("{} q = {q:?}", c.name));
                 wi.add(nw.iterations as f64, || format!("{} q = {q:?}", c.name));
                 let f = c.arm.residual(&cl.s().to_vec()).unwrap();
+                // The simulations' allocation-free form: the same number.
+                assert_eq!(c.arm.residual_max(&cl.s()).unwrap().to_bits(), f.amax().to_bits(), "{} q = {q:?}", c.name);
                 wf.add(f.amax() / size, || format!("{} q = {q:?}", c.name));
             }
         }

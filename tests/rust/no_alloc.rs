@@ -3,7 +3,7 @@
 //! ones included. (One test in this binary, so no other test thread
 //! allocates meanwhile.)
 //!
-//! Covered: closure, the rates of z, the kinematics, inverse and forward
+//! Covered: closure and its residual's largest entry, the rates of z, the kinematics, inverse and forward
 //! dynamics, M̄, energy, λ and pin forces, inverse kinematics (one target,
 //! continuation, a path into a preallocated output), calls that fail (a dead
 //! point, a stroke out of the assembly domain, NaN, a q of the wrong
@@ -12,7 +12,8 @@
 //!
 //! Not covered, by design: the check route of `hydroarm::model`
 //! (`projected`, `mass_matrix_full`, `coriolis_full`, `gravity_full`,
-//! `residual`, `phi_s`, `closure_newton`) forms heap matrices (nalgebra
+//! `residual` (its largest entry, `residual_max`, is covered), `phi_s`,
+//! `closure_newton`) forms heap matrices (nalgebra
 //! `DMatrix`) for any arm size and is not real-time; `simulate` allocates
 //! its output vectors; building an arm allocates its names.
 #[path = "common.rs"]
@@ -172,7 +173,7 @@ fn exercise(c: &Case, out: &mut [Coords]) -> f64 {
 
     for (q, qd, qdd) in &c.states {
         let cl = arm.closure(q).unwrap();
-        sink += cl.z[0] + cl.sin_mu[0];
+        sink += cl.z[0] + cl.sin_mu[0] + arm.residual_max(&cl.s()).unwrap();
         sink += arm.z_velocity(q, qd).unwrap()[0] + arm.z_acceleration(q, qd, qdd).unwrap()[0];
         sink += arm.ee_position(q).unwrap()[0] + arm.ee_velocity(q, qd).unwrap()[0];
         sink += arm.ee_jacobian(q).unwrap()[(0, 0)] + arm.ee_jacobian_dot(q, qd).unwrap()[(0, 0)];

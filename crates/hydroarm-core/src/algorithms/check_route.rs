@@ -21,7 +21,7 @@
 
 use crate::model::arm::Arm;
 use crate::algorithms::closure::z_layout;
-use crate::fixed::AsCoords;
+use crate::fixed::{AsCoords, MAX_LINKS};
 use crate::error::{check_finite, check_input, Error, Result};
 use crate::model::{Drive, MassProps};
 use crate::planar::{perp, Rot, V2};
@@ -255,6 +255,57 @@ impl Arm {
             f[2 * c + 1] = g[1];
         }
         finite("loop-closure residual", f)
+    }
+
+    /// |f(s)|∞ (m), the largest entry of [`Arm::residual`], from the same
+    /// tree's positions only and without the heap (a simulation checks it
+    /// at every output sample). Equal to `residual(s)?.amax()` to the bit.
+    pub fn residual_max(&self, s: &(impl AsCoords + ?Sized)) -> Result<f64> {
+        let s = s.coords();
+        self.check_s("s", s)?;
+        let m = &self.m;
+        let (n, off) = (m.n(), m.slew as usize);
+        let (zat, _) = z_layout(m);
+        // A tree frame's origin and rotation; a revolute joint turns its
+        // parent's rotation by the coordinate s_i.
+        let turn = |from: &Rot, i: usize| {
+            let (si, ci) = s[i].sin_cos();
+            Rot { c: from.c * ci - from.s * si, s: from.s * ci + from.c * si }
+        };
+        let at = |f: &(V2, Rot), local: &V2| f.0 + f.1.apply(local);
+        let mut links = [(m.base_origin, Rot::IDENTITY); MAX_LINKS + 1];
+        let mut worst = 0.0f64;
+        let mut gap = |frame: &Rot, a: V2, b: V2| -> Result<()> {
+            let g = frame.apply_inv(&(a - b));
+            if !(g.x.is_finite() && g.y.is_finite()) {
+                return Err(Error::NonFiniteResult { what: "loop-closure residual" });
+            }
+            worst = worst.max(g.x.abs()).max(g.y.abs());
+            Ok(())
+        };
+        for (k, j) in m.joints().iter().enumerate() {
+            let parent = links[k];
+            let (it, ipsi) = (n + zat[k], n + zat[k] + 1);
+            // The rod's end: the barrel at P, turned by ψ, slid out by l0 + d.
+            let barrel = turn(&parent.1, ipsi);
+            let rod_end = at(&links[j.p_link], &j.p) + V2::new(barrel.c, barrel.s) * (j.l0 + s[off + k]);
+            links[k + 1] = match &j.drive {
+                Drive::Direct(t) => {
+                    let link = (at(&parent, &t.pivot), turn(&parent.1, it));
+                    gap(&parent.1, at(&link, &t.x), rod_end)?;
+                    link
+                }
+                Drive::FourBar { rocker, coupler, coupler_len, .. } => {
+                    let link = (at(&parent, &coupler.pivot), turn(&parent.1, it));
+                    let h = at(&(at(&parent, &rocker.pivot), turn(&parent.1, ipsi + 1)), &rocker.x);
+                    gap(&parent.1, h, rod_end)?;
+                    let coupler_end = at(&(h, turn(&parent.1, ipsi + 2)), &V2::new(*coupler_len, 0.0));
+                    gap(&parent.1, at(&link, &coupler.x), coupler_end)?;
+                    link
+                }
+            };
+        }
+        Ok(worst)
     }
 
     /// The constraint Jacobian Φs = ∂f/∂s (nz × ns):

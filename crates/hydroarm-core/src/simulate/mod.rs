@@ -282,7 +282,7 @@ impl Arm {
             // Output points lie on accepted steps, outside the dead-point
             // margin of `inner`; should one not, the run ends there.
             // One velocity pass gives the energy and the closed loops.
-            let res = inner.energy_and_closure(q.as_slice(), qd.as_slice()).and_then(|(e, cl)| self.residual(&cl.s()).map(|f| (e, f.amax())));
+            let res = inner.energy_and_closure(q.as_slice(), qd.as_slice()).and_then(|(e, cl)| self.residual_max(&cl.s()).map(|f| (e, f)));
             let (e, r) = match res {
                 Ok(v) => v,
                 Err(error) => {
