@@ -24,6 +24,7 @@
 
 use super::laws::{bulk_modulus, relief};
 use crate::model::hydraulics::Hydraulics;
+use crate::algorithms::state::State;
 use crate::model::arm::Arm;
 use crate::fixed::{Coords, FixedVec, MAX_COORDS, MAX_LINKS};
 use crate::error::{Error, Result};
@@ -164,6 +165,35 @@ impl Arm {
     /// take the state; in a simulation such a trial step only shrinks), a
     /// non-finite command, and what [`Arm::forward_dynamics`] refuses.
     pub fn hydraulic_rhs(&self, y: &HState, cmd: &Command, end_stops: bool) -> Result<(HState, Aux)> {
+        let (mut dy, aux, tau, l) = self.hydraulic_flows(y, cmd, end_stops)?;
+        let n = l.n;
+        let qdd = self.forward_dynamics(&y.as_slice()[..n], &y.as_slice()[n..2 * n], &tau)?;
+        finish(&mut dy, y, &qdd, &l)?;
+        Ok((dy, aux))
+    }
+
+    /// [`Arm::hydraulic_rhs`] at a [`State`] the caller holds at y's (q, q̇):
+    /// the arm's forward dynamics solve with the state's M̄ and bias, no
+    /// pass (e.g. several spool commands at one instant, or the energy and
+    /// the derivative of one output sample). The same result to the bit.
+    ///
+    /// Errors: as [`Arm::hydraulic_rhs`]; a `state` not at y's (q, q̇)
+    /// exactly is an [`Error::InvalidOption`] named `state`.
+    pub fn hydraulic_rhs_at(&self, state: &State, y: &HState, cmd: &Command, end_stops: bool) -> Result<(HState, Aux)> {
+        let (mut dy, aux, tau, l) = self.hydraulic_flows(y, cmd, end_stops)?;
+        let n = l.n;
+        if state.q().as_slice() != &y.as_slice()[..n] || state.qd().as_slice() != &y.as_slice()[n..2 * n] {
+            return Err(Error::InvalidOption { name: "state", value: f64::NAN, requirement: "the state must be at the (q, q̇) of y (Arm::state(q, q̇) with y's first 2n entries)" });
+        }
+        let qdd = state.forward_dynamics(&tau)?;
+        finish(&mut dy, y, &qdd, &l)?;
+        Ok((dy, aux))
+    }
+
+    /// The hydraulic half of the right-hand side at (y, cmd): dy/dt of the
+    /// pressures and the energy integrals, the instant's flows, and the
+    /// actuator forces τq that drive the arm (module docs).
+    fn hydraulic_flows(&self, y: &HState, cmd: &Command, end_stops: bool) -> Result<(HState, Aux, Coords, Layout)> {
         let h = self.hyd()?;
         let l = Layout::of(self, h);
         let (n, k) = (l.n, l.k);
@@ -265,17 +295,23 @@ impl Arm {
         if s == 1 {
             e[8] = cmd.slew_torque * qd[0];
         }
-        let qdd = self.forward_dynamics(&q, &qd, &tau)?;
-        for i in 0..n {
-            dy[i] = qd[i];
-            dy[n + i] = qdd[i];
-        }
         for (j, r) in e.iter().enumerate() {
             dy[l.e + j] = *r;
         }
-        if dy.iter().any(|x| !x.is_finite()) {
-            return Err(Error::NonFiniteResult { what: "valve-driven right-hand side" });
-        }
-        Ok((dy, aux))
+        Ok((dy, aux, tau, l))
     }
+}
+
+/// Fills in dq/dt = q̇ (from y) and dq̇/dt = q̈ and checks the whole
+/// derivative for finiteness.
+fn finish(dy: &mut HState, y: &HState, qdd: &Coords, l: &Layout) -> Result<()> {
+    let n = l.n;
+    for i in 0..n {
+        dy[i] = y[n + i];
+        dy[n + i] = qdd[i];
+    }
+    if dy.iter().any(|x| !x.is_finite()) {
+        return Err(Error::NonFiniteResult { what: "valve-driven right-hand side" });
+    }
+    Ok(())
 }

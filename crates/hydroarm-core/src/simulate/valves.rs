@@ -184,8 +184,8 @@ impl Arm {
             let (pa, pb) = pressures(y);
             let res = control(t, &q, &qd, &pa[..k], &pb[..k])
                 .map_err(|_| Error::InvalidOption { name: "control", value: t, requirement: "failed at an output time" })
-                .and_then(|cmd| inner.hydraulic_rhs(y, &cmd, end_stops))
-                .and_then(|(dy, aux)| inner.energy(&q, &qd).map(|e| (dy, aux, e)));
+                // One state gives the energy and the arm's half of dy/dt.
+                .and_then(|cmd| inner.state(&q, &qd).and_then(|st| inner.hydraulic_rhs_at(&st, y, &cmd, end_stops).map(|(dy, aux)| (dy, aux, st.energy()))));
             let (dy, aux, e) = match res {
                 Ok(v) => v,
                 Err(error) => {
