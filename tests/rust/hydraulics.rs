@@ -204,6 +204,47 @@ fn flow_balance_at_every_output_point() {
     let _ = n;
 }
 
+/// The right-hand side at a held `State` equals the one-call right-hand
+/// side to the bit, at every output point of a driven run and for several
+/// commands at one state; a state at another (q, q̇) is refused by name.
+#[test]
+fn rhs_at_a_state_equals_rhs() {
+    let arm = Arm::preset("compact-excavator").unwrap();
+    let n = arm.n();
+    let q = [0.0, 0.2, 0.25, 0.2];
+    let hold = arm.hydraulic_inverse_dynamics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let y0 = arm.hydraulic_state(&q, &[0.0; 4], hold.p_a(), hold.p_b(), None).unwrap();
+    let command = |t: f64| {
+        let mut cmd = Command::closed(3);
+        cmd.spool[0] = 0.5 * (3.0 * t).sin();
+        cmd.spool[1] = -0.3;
+        cmd.spool[2] = 0.2 * (5.0 * t).cos();
+        cmd.slew_torque = 100.0 * t;
+        cmd
+    };
+    let ctrl = |t: f64, _q: &Coords, _qd: &Coords, _pa: &[f64], _pb: &[f64]| -> Result<Command, Infallible> { Ok(command(t)) };
+    let sim = arm.simulate_valves(ctrl, (0.0, 0.5), &y0, &ValveSimOptions::default()).unwrap();
+    assert!(sim.t.len() > 20);
+    let mut checked = 0;
+    for j in 0..sim.t.len() {
+        let y = arm.hydraulic_state(sim.q[j].as_slice(), sim.qd[j].as_slice(), &sim.p_a[j][..3], &sim.p_b[j][..3], None).unwrap();
+        let st = arm.state(&y.as_slice()[..n], &y.as_slice()[n..2 * n]).unwrap();
+        for t in [sim.t[j], 0.1, 0.37] {
+            let (dy, aux) = arm.hydraulic_rhs(&y, &command(t), true).unwrap();
+            let (dy_at, aux_at) = arm.hydraulic_rhs_at(&st, &y, &command(t), true).unwrap();
+            assert_eq!(aux, aux_at);
+            for (a, b) in dy.iter().zip(dy_at.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "t = {}", sim.t[j]);
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 60);
+    let other = arm.state(&[0.0, 0.21, 0.25, 0.2], &[0.0; 4]).unwrap();
+    let err = arm.hydraulic_rhs_at(&other, &y0, &command(0.0), true).unwrap_err();
+    assert!(err.to_string().contains("state"), "{err}");
+}
+
 /// A one-cylinder arm without gravity whose only load is its friction:
 /// with the valve held open it settles to the speed its flow allows,
 /// ḋ = Q_A / A_A, at the pressure the load needs (p_A A_A − p_B A_B equal
