@@ -30,24 +30,22 @@ def check(src: str) -> tuple[int, str]:
     return r.returncode, r.stdout
 
 
-def test_two_files_that_import_each_other(tmp_path):
-    src = tree(tmp_path, {
+# Each case: the tree's files, the exit status, lines the output must
+# have and lines it must not.
+TREES = [
+    pytest.param({
         "lib.rs": "mod a;\nmod b;\npub use a::A;\n",
         "a.rs": "use crate::b::B;\npub struct A(B);\n",
         "b.rs": "pub struct B;\n\npub fn f() -> usize {\n    crate::a::size()\n}\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 1, out
-    assert "circle among files (2): a.rs b.rs" in out
-    assert "a.rs -> b.rs: a.rs:1 (crate::b::B)" in out
-    assert "b.rs -> a.rs: b.rs:4 (crate::a::size)" in out
-    assert "1 circle(s)" in out
-
-
-def test_a_clean_tree_passes(tmp_path):
+    }, 1, [
+        "circle among files (2): a.rs b.rs",
+        "a.rs -> b.rs: a.rs:1 (crate::b::B)",
+        "b.rs -> a.rs: b.rs:4 (crate::a::size)",
+        "1 circle(s)",
+    ], [], id="two_files_that_import_each_other"),
     # Paths in comments, doc comments and strings, `pub(crate)`, the
     # root's re-exports and a test module's `use super::*` make no edges.
-    src = tree(tmp_path, {
+    pytest.param({
         "lib.rs": "pub mod a;\npub mod b;\npub use crate::a::A;\npub use b::B;\n",
         "a.rs": """
 use crate::b::{self, B};
@@ -70,48 +68,33 @@ mod tests {
 }
 """,
         "b.rs": "/* crate::a::A, /* nested */ still a comment */\npub struct B;\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 0, out
-    assert "no circle among the 3 files" in out
-
-
-def test_super_paths_and_use_groups(tmp_path):
-    src = tree(tmp_path, {
+    }, 0, ["no circle among the 3 files"], [], id="a_clean_tree_passes"),
+    pytest.param({
         "lib.rs": "mod g;\n",
         "g/mod.rs": "mod x;\nmod y;\n",
         "g/x.rs": "use super::{y::{Y, Z as W}, Other};\npub struct X;\n",
         "g/y.rs": "pub struct Y;\npub struct Z;\npub fn f() -> super::x::X {\n    super::x::X\n}\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 1, out
-    assert "circle among files (2): g/x.rs g/y.rs" in out
-    assert "g/x.rs -> g/y.rs: g/x.rs:1 (super::y::Y), g/x.rs:1 (super::y::Z)" in out
-    assert "g/y.rs -> g/x.rs: g/y.rs:3 (super::x::X), g/y.rs:4 (super::x::X)" in out
-    # `super::Other` names g itself: an edge to g/mod.rs, not a circle.
-    assert "g/x.rs -> g/mod.rs" not in out
-
-
-def test_a_file_and_a_folder_that_import_each_other(tmp_path):
+    }, 1, [
+        "circle among files (2): g/x.rs g/y.rs",
+        "g/x.rs -> g/y.rs: g/x.rs:1 (super::y::Y), g/x.rs:1 (super::y::Z)",
+        "g/y.rs -> g/x.rs: g/y.rs:3 (super::x::X), g/y.rs:4 (super::x::X)",
+    ], [
+        "g/x.rs -> g/mod.rs",  # `super::Other` names g itself: an edge to g/mod.rs, not a circle
+    ], id="super_paths_and_use_groups"),
     # No file imports a file that imports it back, but a.rs and the folder
     # f/ do: a.rs -> f/x.rs, f/y.rs -> a.rs.
-    src = tree(tmp_path, {
+    pytest.param({
         "lib.rs": "mod a;\nmod f;\n",
         "a.rs": "use crate::f::x::X;\npub struct A;\n",
         "f/mod.rs": "pub mod x;\npub mod y;\n",
         "f/x.rs": "pub struct X;\n",
         "f/y.rs": "pub fn make() -> crate::a::A {\n    crate::a::A\n}\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 1, out
-    assert "circle among files" not in out
-    assert "circle among the entries of the source root (2): a.rs f/" in out
-    assert "a.rs -> f/: a.rs:1 (crate::f::x::X)" in out
-    assert "f/ -> a.rs: f/y.rs:1 (crate::a::A), f/y.rs:2 (crate::a::A)" in out
-
-
-def test_two_folders_that_import_each_other(tmp_path):
-    src = tree(tmp_path, {
+    }, 1, [
+        "circle among the entries of the source root (2): a.rs f/",
+        "a.rs -> f/: a.rs:1 (crate::f::x::X)",
+        "f/ -> a.rs: f/y.rs:1 (crate::a::A), f/y.rs:2 (crate::a::A)",
+    ], ["circle among files"], id="a_file_and_a_folder_that_import_each_other"),
+    pytest.param({
         "lib.rs": "mod p;\nmod q;\n",
         "p/mod.rs": "pub mod one;\npub mod two;\n",
         "p/one.rs": "pub use crate::q::three::T;\n",
@@ -119,27 +102,34 @@ def test_two_folders_that_import_each_other(tmp_path):
         "q/mod.rs": "pub mod three;\npub mod four;\n",
         "q/three.rs": "pub struct T;\n",
         "q/four.rs": "pub fn f(_: crate::p::two::Two) {}\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 1, out
-    assert "circle among the entries of the source root (2): p/ q/" in out
-    assert "p/ -> q/: p/one.rs:1 (crate::q::three::T)" in out
-    assert "q/ -> p/: q/four.rs:1 (crate::p::two::Two)" in out
-
-
-def test_a_longer_circle_is_printed_with_a_closed_path(tmp_path):
-    src = tree(tmp_path, {
+    }, 1, [
+        "circle among the entries of the source root (2): p/ q/",
+        "p/ -> q/: p/one.rs:1 (crate::q::three::T)",
+        "q/ -> p/: q/four.rs:1 (crate::p::two::Two)",
+    ], [], id="two_folders_that_import_each_other"),
+    pytest.param({
         "lib.rs": "mod a;\nmod b;\nmod c;\nmod d;\n",
         "a.rs": "use crate::b::B;\n",
         "b.rs": "use crate::c::C;\n",
         "c.rs": "use crate::a::A;\nuse crate::d::D;\n",
         "d.rs": "pub struct D;\n",
-    })  # fmt: skip
-    rc, out = check(src)
-    assert rc == 1, out
-    assert "circle among files (3): a.rs b.rs c.rs" in out
-    assert "e.g. a.rs -> b.rs -> c.rs -> a.rs" in out
-    assert "c.rs -> d.rs" not in out  # d.rs is outside the circle
+    }, 1, [
+        "circle among files (3): a.rs b.rs c.rs",
+        "e.g. a.rs -> b.rs -> c.rs -> a.rs",
+    ], [
+        "c.rs -> d.rs",  # d.rs is outside the circle
+    ], id="a_longer_circle_is_printed_with_a_closed_path"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("files", "status", "present", "absent"), TREES)
+def test_tree(tmp_path, files, status, present, absent):
+    rc, out = check(tree(tmp_path, files))
+    assert rc == status, out
+    for line in present:
+        assert line in out
+    for line in absent:
+        assert line not in out
 
 
 def test_bad_arguments(tmp_path):
