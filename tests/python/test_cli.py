@@ -7,7 +7,6 @@ docs/model.md.
 
 from __future__ import annotations
 
-import csv
 import io
 import re
 import shutil
@@ -19,6 +18,8 @@ import numpy as np
 import pytest
 
 import hydroarm
+from cli_run import numeric, read_csv
+from cli_run import run_cli as run_redirected
 from hydroarm import paper
 from hydroarm.paper_cases import CYLINDER_MASSES
 from hydroarm.cli import main
@@ -43,19 +44,6 @@ def run_cli(*argv: str, stdin: str = ""):
     out, err = io.StringIO(), io.StringIO()
     rc = main(list(argv), stdin=io.StringIO(stdin), stdout=out, stderr=err)
     return rc, out.getvalue(), err.getvalue()
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    header, body = rows[0], rows[1:]
-    return header, body
-
-
-def numeric(path):
-    header, body = read_csv(path)
-    data = np.array([[float(v) for v in row] for row in body])
-    return header, data
 
 
 def png_size(path):
@@ -452,14 +440,10 @@ def test_bad_input_exits_nonzero_with_a_message(tmp_path, argv, stdin, code, wor
     (tmp_path / "bad.toml").write_text("l11 = 0.5\n")  # breaks l10 + l11 = l1
     (tmp_path / "short.toml").write_text("l22 = 0.2\n")  # loop 1 cannot close anywhere in its stroke
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    out, err = io.StringIO(), io.StringIO()
-    import contextlib
-
-    with contextlib.redirect_stderr(err):  # argparse writes usage errors to sys.stderr
-        rc = main(argv, stdin=io.StringIO(stdin), stdout=out, stderr=err)
-    assert rc == code, err.getvalue()
-    assert words in err.getvalue(), err.getvalue()
-    assert "Traceback" not in err.getvalue()
+    rc, _, err = run_redirected(*argv, stdin=stdin)  # argparse writes usage errors to sys.stderr
+    assert rc == code, err
+    assert words in err, err
+    assert "Traceback" not in err
     assert not (tmp_path / "x").exists()  # a failed run leaves no output folder
 
 

@@ -12,7 +12,6 @@ analytic ones (and scipy's CubicSpline where scipy is installed).
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import re
@@ -24,18 +23,7 @@ import numpy as np
 import pytest
 
 import hydroarm
-from hydroarm.cli import main
-
-EXC = "compact-excavator"
-CRANE = "patu-655-crane"
-
-
-def run_cli(*argv: str, stdin: str = ""):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stderr(err):  # argparse writes usage errors to sys.stderr
-        rc = main(list(argv), stdin=io.StringIO(stdin), stdout=out, stderr=err)
-    return rc, out.getvalue(), err.getvalue()
-
+from cli_run import CRANE, EXC, numeric, read_csv, run_cli
 
 def table(text: str):
     rows = list(csv.reader(io.StringIO(text)))
@@ -44,17 +32,6 @@ def table(text: str):
         assert all(r[-1] == "ok" for r in body), body
         header, body = header[:-1], [r[:-1] for r in body]
     return header, np.array([[float(v) for v in r] for r in body])
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
-
-
-def numeric(path):
-    header, body = read_csv(path)
-    return header, np.array([[float(v) for v in row] for row in body])
 
 
 def png_size(path):

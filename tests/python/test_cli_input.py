@@ -12,18 +12,8 @@ import numpy as np
 import pytest
 
 import hydroarm
+from cli_run import CRANE, EXC, run_cli
 from hydroarm.cli import MAX_WORKSPACE_STATES, main
-
-EXC = "compact-excavator"
-CRANE = "patu-655-crane"
-
-
-def run_cli(*argv: str, stdin: str = ""):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stderr(err):  # argparse writes usage errors to sys.stderr
-        rc = main(list(argv), stdin=io.StringIO(stdin), stdout=out, stderr=err)
-    return rc, out.getvalue(), err.getvalue()
-
 
 def rows(text: str):
     r = list(csv.reader(io.StringIO(text)))
