@@ -111,23 +111,32 @@ def write_all(r: PaperResults, out_dir: str) -> List[str]:
         _fig_config(plt, r, out_dir, 1),
         _fig09(plt, r, out_dir),
     ]
-    for j, (name, _) in enumerate(FIGURES[8:]):
-        paths.append(_fig_force(plt, r, out_dir, j, name))
+    for j in range(len(FIGURES) - 8):
+        paths.append(_fig_force(plt, r, out_dir, j))
     paths.append(_fig_roundtrip(plt, r, out_dir))
     paths.append(_fig09b(plt, r, out_dir))
     return paths
 
 
-def _fig02(plt: Any, r: PaperResults, out: str) -> str:
+def _against_time(plt: Any, out: str, k: int, t: np.ndarray, curves: List[Tuple[np.ndarray, Dict[str, Any]]],
+                  ylabel: str, title_suffix: str = "") -> str:
+    """Figure ``k`` of :data:`FIGURES`: each curve (values, ``plot``'s
+    keywords) against the time ``t``, in one panel."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for j, (lab, c) in enumerate(zip(("x_E", "y_E", "z_E"), ("C0", "C1", "C2"))):
-        ax.plot(r.t, r.E[:, j], color=c, lw=1.8, label=f"${lab}$")
+    for y, style in curves:
+        ax.plot(t, y, **style)
     ax.set_xlabel("time t (s)")
-    ax.set_ylabel("position of E (m)")
-    ax.set_title(FIGURES[0][1])
+    ax.set_ylabel(ylabel)
+    ax.set_title(FIGURES[k][1] + title_suffix)
     ax.legend()
     fig.tight_layout()
-    return _save(fig, out, FIGURES[0][0])
+    return _save(fig, out, FIGURES[k][0])
+
+
+def _fig02(plt: Any, r: PaperResults, out: str) -> str:
+    curves = [(r.E[:, j], {"color": c, "lw": 1.8, "label": f"${lab}$"})
+              for j, (lab, c) in enumerate(zip(("x_E", "y_E", "z_E"), ("C0", "C1", "C2")))]
+    return _against_time(plt, out, 0, r.t, curves, "position of E (m)")
 
 
 def _fig03(plt: Any, r: PaperResults, out: str) -> str:
@@ -151,15 +160,9 @@ def _fig03(plt: Any, r: PaperResults, out: str) -> str:
 
 
 def _fig04(plt: Any, r: PaperResults, out: str) -> str:
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for j, lab in enumerate(("\\dot x_E", "\\dot y_E", "\\dot z_E")):
-        ax.plot(r.t, r.Edot[:, j], lw=1.8, label=f"${lab}$")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("velocity of E (m/s)")
-    ax.set_title(FIGURES[2][1])
-    ax.legend()
-    fig.tight_layout()
-    return _save(fig, out, FIGURES[2][0])
+    curves = [(r.Edot[:, j], {"lw": 1.8, "label": f"${lab}$"})
+              for j, lab in enumerate(("\\dot x_E", "\\dot y_E", "\\dot z_E"))]
+    return _against_time(plt, out, 2, r.t, curves, "velocity of E (m/s)")
 
 
 def _fig05(plt: Any, r: PaperResults, out: str) -> str:
@@ -183,15 +186,9 @@ def _fig05(plt: Any, r: PaperResults, out: str) -> str:
 
 
 def _fig06(plt: Any, r: PaperResults, out: str) -> str:
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(r.t, np.degrees(r.z_ik[:, 0]), color="C0", lw=2, label="$\\theta_2$ (boom)")
-    ax.plot(r.t, np.degrees(r.z_ik[:, 2]), color="C1", lw=2, label="$\\theta_5$ (arm, relative to boom)")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("angle (deg)")
-    ax.set_title(FIGURES[4][1])
-    ax.legend()
-    fig.tight_layout()
-    return _save(fig, out, FIGURES[4][0])
+    curves = [(np.degrees(r.z_ik[:, 0]), {"color": "C0", "lw": 2, "label": "$\\theta_2$ (boom)"}),
+              (np.degrees(r.z_ik[:, 2]), {"color": "C1", "lw": 2, "label": "$\\theta_5$ (arm, relative to boom)"})]
+    return _against_time(plt, out, 4, r.t, curves, "angle (deg)")
 
 
 def _in_plane(p: np.ndarray, theta1: float) -> Tuple[float, float]:
@@ -346,19 +343,11 @@ def fd_sin(r: PaperResults, k: int) -> np.ndarray:
     return r.fd_sin_mu[:, k]
 
 
-def _fig_force(plt: Any, r: PaperResults, out: str, j: int, name: str) -> str:
+def _fig_force(plt: Any, r: PaperResults, out: str, j: int) -> str:
     sym, unit = (("$\\tau_1$", "N·m"), ("$F_4$", "N"), ("$F_7$", "N"))[j]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for case in (CASE_MASSLESS, CASE_MASSES):
-        st = dict(_CASE_STYLE[case])
-        st["label"] = _case_label(r, case)
-        ax.plot(r.t, r.tau[case][:, j], **st)
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel(f"{sym} ({unit})")
-    ax.set_title(FIGURES[8 + j][1] + " along the path of §2.2")
-    ax.legend()
-    fig.tight_layout()
-    return _save(fig, out, name)
+    curves = [(r.tau[case][:, j], {**_CASE_STYLE[case], "label": _case_label(r, case)})
+              for case in (CASE_MASSLESS, CASE_MASSES)]
+    return _against_time(plt, out, 8 + j, r.t, curves, f"{sym} ({unit})", " along the path of §2.2")
 
 
 def _fig_roundtrip(plt: Any, r: PaperResults, out: str) -> str:
