@@ -5,6 +5,7 @@ use hydroarm::{Arm, Coords, Dependent, FixedMat, Points, Vector3};
 
 /// A small deterministic PRNG (xorshift64*), so tests need no extra crate
 /// and every run sees the same states.
+#[derive(Debug, Clone)]
 pub struct Rng(pub u64);
 impl Rng {
     pub fn new(seed: u64) -> Self {
@@ -18,10 +19,13 @@ impl Rng {
         self.0 = x;
         x.wrapping_mul(0x2545_F491_4F6C_DD1D)
     }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
+        lo + (hi - lo) * self.unit()
     }
 }
 

@@ -11,33 +11,32 @@ pub mod random;
 
 use hydroarm::{Arm, Coords};
 
-/// xorshift64*: deterministic, no crate, the same states on every run.
+/// [`crate::common::Rng`] (xorshift64*: deterministic, no crate, the same
+/// states on every run), seeded through SplitMix64 so that nearby seeds
+/// give unrelated streams, with the draws the general checks add.
 #[derive(Debug, Clone)]
-pub struct Rng(u64);
+pub struct Rng(crate::common::Rng);
+
+impl std::ops::Deref for Rng {
+    type Target = crate::common::Rng;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Rng {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.0
+    }
+}
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        // SplitMix64 once, so that nearby seeds give unrelated streams.
+        // SplitMix64 once (common's Rng::new keeps a nonzero state).
         let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        Rng((z ^ (z >> 31)).max(1))
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
+        Rng(crate::common::Rng::new(z ^ (z >> 31)))
     }
     /// True with probability p.
     pub fn chance(&mut self, p: f64) -> bool {
