@@ -85,6 +85,7 @@ import numpy as np
 import pinocchio as pin
 
 from arm_states import random_states, rel, rel_components
+from pin_model import loop_constraints
 
 # Proximal iterations of `constraintDynamics` (a fixed count; on the
 # excavator 1 iteration left 8e-6, 2 or more 1.2e-12 relative to hydroarm;
@@ -315,18 +316,7 @@ class PinDescriptionArm:
         self._LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         assert len(self.dep) == 2 * len(cuts), "one pair of rows per cut: Φz square"
         # Loop constraints for constraintDynamics (its own Data).
-        self.cmodels = pin.StdVec_RigidConstraintModel()
-        for fa, fb in self.cut_frames:
-            fra, frb = model.frames[fa], model.frames[fb]
-            self.cmodels.append(pin.RigidConstraintModel(
-                pin.ContactType.CONTACT_3D, model, fra.parentJoint, fra.placement, frb.parentJoint, frb.placement,
-                pin.ReferenceFrame.LOCAL))
-        self.cdatas = pin.StdVec_RigidConstraintData()
-        for c in self.cmodels:
-            self.cdatas.append(c.createData())
-        self.cdata = model.createData()
-        pin.initConstraintDynamics(model, self.cdata, self.cmodels, self.cdatas)
-        self.prox = pin.ProximalSettings(1e-14, 1e-10, PROX_ITER)
+        self.cmodels, self.cdatas, self.cdata, self.prox = loop_constraints(model, self.cut_frames, PROX_ITER)
         # The same constraint models and datas as a Python list: indexing a
         # StdVec from Python costs microseconds per element.
         self._constraints = list(zip(self.cmodels, self.cdatas))

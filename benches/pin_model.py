@@ -39,6 +39,26 @@ import pinocchio as pin
 # with 2 on the paper's arm; the count is fixed, not adaptive, at this mu).
 PROX_ITER = 3
 
+
+def loop_constraints(model, cut_frames, prox_iter):
+    """Loop constraints for ``constraintDynamics``, one 3D contact per cut
+    (a pair of frame ids that must meet): (constraint models, their datas,
+    the Data they are initialised on, the proximal settings of prox_iter
+    iterations)."""
+    cmodels = pin.StdVec_RigidConstraintModel()
+    for fa, fb in cut_frames:
+        fra, frb = model.frames[fa], model.frames[fb]
+        cmodels.append(pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_3D, model, fra.parentJoint, fra.placement, frb.parentJoint, frb.placement,
+            pin.ReferenceFrame.LOCAL))
+    cdatas = pin.StdVec_RigidConstraintData()
+    for c in cmodels:
+        cdatas.append(c.createData())
+    cdata = model.createData()
+    pin.initConstraintDynamics(model, cdata, cmodels, cdatas)
+    return cmodels, cdatas, cdata, pin.ProximalSettings(1e-14, 1e-10, prox_iter)
+
+
 class PinArm:
     def __init__(self, p: dict):
         self.p = p
@@ -66,19 +86,7 @@ class PinArm:
         self.fG = (frame("G_arm", j5, p["l51"]), frame("G_cyl", j7, p["l6"]))
         self.model = model
         self.data = model.createData()
-        # Loop constraints for constraintDynamics (its own Data).
-        self.cmodels = pin.StdVec_RigidConstraintModel()
-        for fa, fb in (self.fC, self.fG):
-            fra, frb = model.frames[fa], model.frames[fb]
-            self.cmodels.append(pin.RigidConstraintModel(
-                pin.ContactType.CONTACT_3D, model, fra.parentJoint, fra.placement, frb.parentJoint, frb.placement,
-                pin.ReferenceFrame.LOCAL))
-        self.cdatas = pin.StdVec_RigidConstraintData()
-        for c in self.cmodels:
-            self.cdatas.append(c.createData())
-        self.cdata = model.createData()
-        pin.initConstraintDynamics(model, self.cdata, self.cmodels, self.cdatas)
-        self.prox = pin.ProximalSettings(1e-14, 1e-10, PROX_ITER)
+        self.cmodels, self.cdatas, self.cdata, self.prox = loop_constraints(model, (self.fC, self.fG), PROX_ITER)
         # s index of each Pinocchio coordinate (all joints are 1-dof, nq = nv).
         names = {"theta1": 0, "d4": 1, "d7": 2, "theta2": 3, "theta3": 4, "theta5": 5, "theta6": 6}
         order = [None] * model.nv
