@@ -180,6 +180,22 @@ def one_core_batch(n: int, repeats: int, arm_name: str = PAPER_ARM) -> tuple:
     return float(a), float(b)
 
 
+def _print_rows(rows, width: int, refs) -> None:
+    """The times table's header and rows (label, ID ns, FD ns, ID batch ms,
+    FD batch ms, kind); the ratios are to ``refs`` = (ID, FD) per call for
+    the per-call rows, (ID, FD) batch for the batch rows."""
+    ref_id, ref_fd, ref_bid, ref_bfd = refs
+    print(f"  {'implementation':<{width}} {'ID ns/state':>12} {'x':>7} {'FD ns/state':>12} {'x':>7} "
+          f"{'ID batch ms':>12} {'FD batch ms':>12}")
+    for label, tid, tfd, bid, bfd, kind in rows:
+        rid = tid / (ref_id if kind == "per call" else ref_bid)
+        rfd = tfd / (ref_fd if kind == "per call" else ref_bfd)
+        fmt = lambda x: f"{x:12.1f}" if x is not None else f"{'-':>12}"  # noqa: E731
+        sid = f"{tid:12.0f} {rid:7.2f}" if tid == tid else f"{'-':>12} {'':>7}"
+        sfd = f"{tfd:12.0f} {rfd:7.2f}" if tfd == tfd else f"{'-':>12} {'':>7}"
+        print(f"  {label:<{width}} {sid} {sfd} {fmt(bid)} {fmt(bfd)}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="batch of 10⁵ and fewer repeats")
@@ -265,14 +281,7 @@ def main() -> int:
     ref_bid, ref_bfd = batch_row[1], batch_row[2]
     print()
     print(f"Times (medians of {repeats} runs; batch of {n_batch:,} states; per call = mean over 500-2000 states):")
-    print(f"  {'implementation':<40} {'ID ns/state':>12} {'x':>7} {'FD ns/state':>12} {'x':>7} {'ID batch ms':>12} {'FD batch ms':>12}")
-    for label, tid, tfd, bid, bfd, kind in rows:
-        rid = tid / (ref_id if kind == "per call" else ref_bid)
-        rfd = tfd / (ref_fd if kind == "per call" else ref_bfd)
-        fmt = lambda x: f"{x:12.1f}" if x is not None else f"{'-':>12}"  # noqa: E731
-        sid = f"{tid:12.0f} {rid:7.2f}" if tid == tid else f"{'-':>12} {'':>7}"
-        sfd = f"{tfd:12.0f} {rfd:7.2f}" if tfd == tfd else f"{'-':>12} {'':>7}"
-        print(f"  {label:<40} {sid} {sfd} {fmt(bid)} {fmt(bfd)}")
+    _print_rows(rows, 40, (ref_id, ref_fd, ref_bid, ref_bfd))
     if pa is not None:
         print(f"  {f'pinocchio, {n_batch:,} per-call loop (est.)':<40} {'':>12} {'':>7} {'':>12} {'':>7} "
               f"{pin_row[1] * n_batch / 1e6:12.0f} {pin_row[2] * n_batch / 1e6:12.0f}")
@@ -364,15 +373,7 @@ def main_arm(arm, args) -> int:
     print()
     print(f"Times ({arm.name}; medians of {repeats} runs; batch of {n_batch:,} states; "
           f"per call = mean over 1000-2000 states):")
-    print(f"  {'implementation':<42} {'ID ns/state':>12} {'x':>7} {'FD ns/state':>12} {'x':>7} "
-          f"{'ID batch ms':>12} {'FD batch ms':>12}")
-    for label, tid, tfd, bid, bfd, kind in rows:
-        rid = tid / (ref_id if kind == "per call" else batch_row[1])
-        rfd = tfd / (ref_fd if kind == "per call" else batch_row[2])
-        fmt = lambda x: f"{x:12.1f}" if x is not None else f"{'-':>12}"  # noqa: E731
-        sid = f"{tid:12.0f} {rid:7.2f}" if tid == tid else f"{'-':>12} {'':>7}"
-        sfd = f"{tfd:12.0f} {rfd:7.2f}" if tfd == tfd else f"{'-':>12} {'':>7}"
-        print(f"  {label:<42} {sid} {sfd} {fmt(bid)} {fmt(bfd)}")
+    _print_rows(rows, 42, (ref_id, ref_fd, batch_row[1], batch_row[2]))
     if pa is not None:
         print(f"  {f'pinocchio fast, {n_batch:,} per-call loop (est.)':<42} {'':>12} {'':>7} {'':>12} {'':>7} "
               f"{fast_row[1] * n_batch / 1e6:12.0f} {min(fast_row[2], cd_row[2]) * n_batch / 1e6:12.0f}")
