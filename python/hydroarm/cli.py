@@ -809,19 +809,34 @@ def build_parser() -> argparse.ArgumentParser:
                         ".toml/.json file (an arm description or the paper's flat parameters)")
         sp.add_argument("--params", metavar="FILE", help="the arm's file (.toml or .json), as --arm FILE")
 
+    def out_dir(sp: argparse.ArgumentParser) -> None:  # --out DIR, then the arm
+        sp.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder (created if missing)")
+        common(sp)
+
+    def csv_io(sp: argparse.ArgumentParser, reads: bool = True) -> None:  # [IN.csv] --output OUT.csv, then the arm
+        if reads:
+            sp.add_argument("input", nargs="?", metavar="IN.csv", help="input CSV (default or '-': stdin)")
+        sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
+        common(sp)
+
+    def tolerances(sp: argparse.ArgumentParser, of: str = "") -> None:
+        sp.add_argument("--rtol", type=_positive, default=1e-8, help=f"relative tolerance{of} (default 1e-8)")
+        sp.add_argument("--atol", type=_positive, default=1e-10, help=f"absolute tolerance{of} (default 1e-10)")
+
+    def quiet(sp: argparse.ArgumentParser, what: str) -> None:
+        sp.add_argument("--quiet", "-q", action="store_true", help=what)
+
     sp = sub.add_parser("paper", help="reproduce the paper: Figs. 2-12 (and 9b), one CSV per figure, report.md",
                         description="Runs every case of the paper (docs/model.md §9) on the paper's arm (or a file of "
                         "its flat parameters) and writes the figures (PNG), one CSV per figure, params.toml and "
                         "report.md into DIR. Fig. 9 is the paper's forward-dynamics case without end stops, as the "
                         "paper's model has none; Fig. 9b is the same case with the cylinders' end stops.")
-    sp.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder (created if missing)")
-    common(sp)
+    out_dir(sp)
     sp.add_argument("--samples", type=_count, default=1001, metavar="N",
                     help="samples on [0, 10] s for the kinematic and inverse-dynamic cases (default 1001)")
-    sp.add_argument("--rtol", type=_positive, default=1e-8, help="relative tolerance of the simulations (default 1e-8)")
-    sp.add_argument("--atol", type=_positive, default=1e-10, help="absolute tolerance of the simulations (default 1e-10)")
+    tolerances(sp, " of the simulations")
     sp.add_argument("--no-figures", action="store_true", help="write the CSVs and the report only (no matplotlib needed)")
-    sp.add_argument("--quiet", "-q", action="store_true", help="no progress lines or summary")
+    quiet(sp, "no progress lines or summary")
     sp.set_defaults(func=cmd_paper)
 
     sp = sub.add_parser("ik", help="inverse kinematics: CSV of x,y,z (m) in, q out",
@@ -834,9 +849,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "coordinates and a last column status: ok, or why the point cannot be reached (q is then "
                         "nan, the point is reported on stderr with its line, and the exit status is 1; or "
                         "--skip-failed). With --all, every solution of every point (Arm.ik).")
-    sp.add_argument("input", nargs="?", metavar="IN.csv", help="input CSV (default or '-': stdin)")
-    sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
-    common(sp)
+    csv_io(sp)
     sp.add_argument("--all", action="store_true", help="every solution of each point, with point and solution "
                     "numbers (from 1, as the points' error messages count them)")
     sp.add_argument("--skip-failed", action="store_true",
@@ -852,9 +865,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "of one column t (s): its path theta1 = pi t/18, d4 = 0.1 + 0.005 t, d7 = 0.1 + 0.02 t at "
                         "those times. "
                         "Writes the forces: the slew torque (N m) and each cylinder's force (N).")
-    sp.add_argument("input", nargs="?", metavar="IN.csv", help="input CSV (default or '-': stdin)")
-    sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
-    common(sp)
+    csv_io(sp)
     sp.add_argument("--paper-path", action="store_true", help="no input: the paper's path at --samples times on [0, 10] s")
     sp.add_argument("--samples", type=_count, default=101, metavar="N", help="with --paper-path: number of times (default 101)")
     sp.set_defaults(func=cmd_id)
@@ -866,8 +877,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "Limit crossings and the end are reported on stderr (and with --events in a CSV). The run "
                         "stops at a loop's dead point. The cylinders' end stops act unless --no-end-stops "
                         "(the paper's model has none: its run ends at loop 2's dead point).")
-    sp.add_argument("--output", "-o", metavar="OUT.csv", help="output CSV (default: stdout)")
-    common(sp)
+    csv_io(sp, reads=False)
     sp.add_argument("--q0", type=_numbers("--q0"), metavar="Q1,Q2,...",
                     help="initial q, one number per coordinate (rad, m); paper's arm default 0,0.1,0.1")
     sp.add_argument("--qd0", type=_numbers("--qd0"), metavar="V1,V2,...",
@@ -878,14 +888,13 @@ def build_parser() -> argparse.ArgumentParser:
                     "forces at q0, constant; the default of other arms) or one constant per coordinate (N m, N)")
     sp.add_argument("--dt", type=_positive, metavar="DT",
                     help="output step, s (default: the solver's own steps); the last row is where the run ended")
-    sp.add_argument("--rtol", type=_positive, default=1e-8, help="relative tolerance (default 1e-8)")
-    sp.add_argument("--atol", type=_positive, default=1e-10, help="absolute tolerance (default 1e-10)")
+    tolerances(sp)
     sp.add_argument("--terminal", metavar="NAMES|all",
                     help="make limit crossings end the run: 'all', or names such as d4_min,d7_max")
     sp.add_argument("--no-end-stops", action="store_true",
                     help="no end-stop cushions: a stroke may run past its travel (the paper's model)")
     sp.add_argument("--events", metavar="EVENTS.csv", help="write the crossings and the terminal event to this CSV")
-    sp.add_argument("--quiet", "-q", action="store_true", help="nothing on stderr")
+    quiet(sp, "nothing on stderr")
     sp.set_defaults(func=cmd_simulate)
 
     sp = sub.add_parser("workspace", help="the tool point's workspace in the arm's plane: envelope, reach, height, depth",
@@ -895,13 +904,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "workspace_extremes.csv (maximum reach from the slew axis, height, depth below z = 0, each "
                         "with the state q that attains it) and workspace.png (reach against height, as an "
                         "excavator's spec sheet draws it), and prints the extremes.")
-    sp.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder (created if missing)")
-    common(sp)
+    out_dir(sp)
     sp.add_argument("--samples", type=_count, metavar="N",
                     help="grid values per stroke (default: about 30000 states in all, e.g. 31 per stroke for three)")
     sp.add_argument("--dpi", type=_count, default=100, metavar="DPI", help="the figure's resolution (default 100)")
     sp.add_argument("--no-figure", action="store_true", help="the CSVs only")
-    sp.add_argument("--quiet", "-q", action="store_true", help="print nothing")
+    quiet(sp, "print nothing")
     sp.set_defaults(func=cmd_workspace)
 
     sp = sub.add_parser("hydraulics", help="pressures, flows and power along a trajectory (meter-in)",
@@ -913,8 +921,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "rest-to-rest move of each stroke from 30 % to 70 % of its travel and the slew from 0 to "
                         "0.5 rad over 4 s (written to trajectory.csv). Writes hydraulics.csv, summary.csv, "
                         "summary.md and hydraulics.png. States over a relief pressure are reported, not refused.")
-    sp.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder (created if missing)")
-    common(sp)
+    out_dir(sp)
     sp.add_argument("--trajectory", "-t", metavar="FILE.csv", help="the trajectory ('-': stdin); default: built in")
     sp.add_argument("--derivatives", choices=("spline", "central"),
                     help="rates and accelerations of q(t): the cubic spline (default) or central differences; "
@@ -924,7 +931,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="duration of the built-in quintic move, s (default 4); for the paper's arm it replaces "
                     "its path by such a move")
     sp.add_argument("--no-figure", action="store_true", help="no hydraulics.png")
-    sp.add_argument("--quiet", "-q", action="store_true", help="print nothing")
+    quiet(sp, "print nothing")
     sp.set_defaults(func=cmd_hydraulics)
 
     sp = sub.add_parser("params", help="print the arm (a template for --arm FILE)",
