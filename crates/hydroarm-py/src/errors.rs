@@ -4,7 +4,7 @@
 //! catches `ValueError` keeps working; the message is the core error's
 //! `Display` text, which names the bad value and the valid range.
 
-use hydroarm::{Error, Triangle, Unreachable};
+use hydroarm::{Error, LoopRef, Triangle, Unreachable};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::{create_exception, PyTypeInfo};
@@ -160,22 +160,22 @@ pub fn to_pyerr_at(py: Python<'_>, e: Error, at: Option<(&str, usize)>) -> PyErr
     // Setting attributes on a fresh exception instance cannot fail in
     // practice; if it did, the exception itself is still right.
     let _ = value.setattr("index", index);
+    // What both closure errors carry: the loop, its stroke and the triangle.
+    let set_loop = |lp: &LoopRef, stroke: &str, v: f64, triangle: Triangle| {
+        let _ = value.setattr("loop", lp.number);
+        let _ = value.setattr("loop_name", lp.name.as_str());
+        let _ = value.setattr("stroke", stroke);
+        let _ = value.setattr("value", v);
+        let _ = value.setattr("triangle", triangle_name(triangle));
+    };
     match &e {
         Error::OutOfAssembly { lp, triangle, stroke, value: v, min, max } => {
-            let _ = value.setattr("loop", lp.number);
-            let _ = value.setattr("loop_name", lp.name.as_str());
-            let _ = value.setattr("stroke", stroke.as_str());
-            let _ = value.setattr("value", *v);
-            let _ = value.setattr("triangle", triangle_name(*triangle));
+            set_loop(lp, stroke.as_str(), *v, *triangle);
             let _ = value.setattr("min", *min);
             let _ = value.setattr("max", *max);
         }
         Error::DeadPoint { lp, triangle, sin_mu_abs, margin, stroke, stroke_value } => {
-            let _ = value.setattr("loop", lp.number);
-            let _ = value.setattr("loop_name", lp.name.as_str());
-            let _ = value.setattr("stroke", stroke.as_str());
-            let _ = value.setattr("value", *stroke_value);
-            let _ = value.setattr("triangle", triangle_name(*triangle));
+            set_loop(lp, stroke.as_str(), *stroke_value, *triangle);
             let _ = value.setattr("sin_mu", *sin_mu_abs);
             let _ = value.setattr("margin", *margin);
         }
@@ -239,16 +239,10 @@ const ATTRIBUTES: [(&str, &[&str]); 6] = [
 /// class-level defaults.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
-    m.add("HydroarmError", py.get_type::<HydroarmError>())?;
-    m.add("ParameterError", py.get_type::<ParameterError>())?;
-    m.add("ParameterFileError", py.get_type::<ParameterFileError>())?;
-    m.add("InputError", py.get_type::<InputError>())?;
-    m.add("ClosureError", py.get_type::<ClosureError>())?;
-    m.add("DeadPointError", py.get_type::<DeadPointError>())?;
-    m.add("ReachError", py.get_type::<ReachError>())?;
-    m.add("SolverError", py.get_type::<SolverError>())?;
-    m.add("OptionError", py.get_type::<OptionError>())?;
-    m.add("ReliefError", py.get_type::<ReliefError>())?;
+    // Each class under its name in CLASS_NAMES (code 1: HydroarmError).
+    for (code, name) in (1u8..).zip(&CLASS_NAMES[1..]) {
+        m.add(*name, class_of_code(py, code))?;
+    }
     for (class, attrs) in ATTRIBUTES {
         let ty = m.getattr(class)?;
         for a in attrs {
