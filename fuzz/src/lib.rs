@@ -56,9 +56,9 @@ pub mod describe;
 use bytes::Bytes;
 use hydroarm::description::{Description, Inertia, Payload};
 use hydroarm::integrate::{solve_ivp, Atol, Dopri5, Event, Ivp, Options};
-use hydroarm::nalgebra::{DMatrix, DVector, SVector};
+use hydroarm::nalgebra::SVector;
 use hydroarm::simulate::{SimOptions, SimStatus};
-use hydroarm::{Arm, Coords, Error, FixedMat, FixedVec, Params, Vector3};
+use hydroarm::{Arm, Coords, Error, Params, Vector3};
 use std::sync::OnceLock;
 
 /// Checks exempted for a known bug, by name (see docs/testing.md §2):
@@ -160,96 +160,10 @@ pub struct Outcome {
 // ---------------------------------------------------------------------
 // Finite results.
 
-/// Numbers a result can carry.
-pub trait Finite {
-    /// Whether all of them are finite.
-    fn finite(&self) -> bool;
-}
-impl Finite for f64 {
-    fn finite(&self) -> bool {
-        self.is_finite()
-    }
-}
-impl Finite for (f64, f64) {
-    fn finite(&self) -> bool {
-        self.0.is_finite() && self.1.is_finite()
-    }
-}
-impl Finite for [f64] {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for Vec<f64> {
-    fn finite(&self) -> bool {
-        self.as_slice().finite()
-    }
-}
-impl<const CAP: usize> Finite for FixedVec<CAP> {
-    fn finite(&self) -> bool {
-        self.as_slice().finite()
-    }
-}
-impl<const R: usize, const C: usize> Finite for FixedMat<R, C> {
-    fn finite(&self) -> bool {
-        (0..self.nrows()).all(|i| (0..self.ncols()).all(|j| self.get(i, j).is_some_and(f64::is_finite)))
-    }
-}
-impl<const R: usize, const C: usize> Finite for hydroarm::nalgebra::SMatrix<f64, R, C> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for DMatrix<f64> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for DVector<f64> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for hydroarm::Points {
-    fn finite(&self) -> bool {
-        self.iter().all(|p| p.finite())
-    }
-}
-impl Finite for hydroarm::Closure {
-    fn finite(&self) -> bool {
-        self.q.finite() && self.z.finite() && self.mu.finite() && self.sin_mu.finite()
-    }
-}
-impl Finite for hydroarm::NewtonSolve {
-    fn finite(&self) -> bool {
-        self.z.finite() && self.residual.is_finite()
-    }
-}
-impl Finite for hydroarm::Energy {
-    fn finite(&self) -> bool {
-        self.kinetic.is_finite() && self.potential.is_finite() && self.total.is_finite()
-    }
-}
-impl Finite for hydroarm::PinForces {
-    fn finite(&self) -> bool {
-        self.iter().all(|(_, f)| f.finite())
-    }
-}
-impl Finite for hydroarm::Projected {
-    fn finite(&self) -> bool {
-        self.r.finite() && self.r_dot_qd.finite() && self.mass.finite() && self.coriolis.finite() && self.gravity.finite()
-    }
-}
-impl Finite for hydroarm::IkSolution {
-    fn finite(&self) -> bool {
-        self.q.finite() && self.z.finite()
-    }
-}
-impl Finite for hydroarm::IkSolutions {
-    fn finite(&self) -> bool {
-        self.iter().all(|s| s.finite())
-    }
-}
+// One definition with the property tests of tests/rust.
+#[path = "../../tests/rust/finite.rs"]
+mod finite;
+pub use finite::Finite;
 
 /// Counts `r`; panics if it is `Ok` with a non-finite number, or an `Err`
 /// that does not display or that is a description error (only building

@@ -7,6 +7,7 @@
 //! `HYDROARM_FULL=1` raises their per-random-arm state counts to the full
 //! 1000; `--nocapture` prints the worst error of every check.
 mod common;
+mod finite;
 mod reference;
 mod arms;
 mod closure;

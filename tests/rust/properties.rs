@@ -17,8 +17,8 @@
 //! test in `tests/rust/found_bugs.rs`.
 use crate::common::{dm, dv, min_sin_mu, paper_points, sm, usable_range, v3, v4};
 use hydroarm::check_route::wrap_angle;
-use hydroarm::nalgebra::{self, Dim, Matrix, Matrix3, RawStorage, SVector};
-use hydroarm::{AssemblyMode, Arm, Closure, Coords, Error, FixedMat, FixedVec, LoopRef, Name, Params, Triangle, Vector3};
+use hydroarm::nalgebra::{self, Matrix3, SVector};
+use hydroarm::{AssemblyMode, Arm, Coords, Error, LoopRef, Name, Params, Triangle, Vector3};
 use proptest::prelude::*;
 
 type Vector4 = SVector<f64, 4>;
@@ -42,80 +42,7 @@ pub(crate) fn config() -> Config {
 
 // ---------------------------------------------------------------- finiteness
 
-/// Everything a result can be, reduced to "are all its numbers finite".
-pub trait Finite {
-    fn finite(&self) -> bool;
-}
-impl Finite for f64 {
-    fn finite(&self) -> bool {
-        self.is_finite()
-    }
-}
-impl<R: Dim, C: Dim, S: RawStorage<f64, R, C>> Finite for Matrix<f64, R, C, S> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl<const CAP: usize> Finite for FixedVec<CAP> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl<const R: usize, const C: usize> Finite for FixedMat<R, C> {
-    fn finite(&self) -> bool {
-        self.view().iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for Vec<f64> {
-    fn finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-}
-impl Finite for hydroarm::Points {
-    fn finite(&self) -> bool {
-        self.iter().all(|p| p.finite())
-    }
-}
-impl Finite for Closure {
-    fn finite(&self) -> bool {
-        self.q.finite() && self.z.finite() && self.mu.finite() && self.sin_mu.finite()
-    }
-}
-impl Finite for hydroarm::NewtonSolve {
-    fn finite(&self) -> bool {
-        self.z.finite() && self.residual.is_finite()
-    }
-}
-impl Finite for hydroarm::Energy {
-    fn finite(&self) -> bool {
-        self.kinetic.is_finite() && self.potential.is_finite() && self.total.is_finite()
-    }
-}
-impl Finite for hydroarm::PinForces {
-    fn finite(&self) -> bool {
-        self.iter().all(|(_, f)| f.finite())
-    }
-}
-impl Finite for hydroarm::Projected {
-    fn finite(&self) -> bool {
-        self.r.finite() && self.r_dot_qd.finite() && self.mass.finite() && self.coriolis.finite() && self.gravity.finite()
-    }
-}
-impl Finite for hydroarm::IkSolution {
-    fn finite(&self) -> bool {
-        self.q.finite() && self.z.finite()
-    }
-}
-impl Finite for hydroarm::IkSolutions {
-    fn finite(&self) -> bool {
-        self.iter().all(|s| s.finite())
-    }
-}
-impl Finite for (f64, f64) {
-    fn finite(&self) -> bool {
-        self.0.is_finite() && self.1.is_finite()
-    }
-}
+pub use crate::finite::Finite;
 
 /// Fails the case if `r` is `Ok` with a non-finite number in it.
 fn ok_finite<T: Finite + std::fmt::Debug>(what: &str, r: &hydroarm::Result<T>) -> Result<(), TestCaseError> {
