@@ -94,4 +94,4 @@ def test_install_and_time_notes():
         assert "pip install ." in text and "maturin build --release" in text
         assert "about 5 minutes on a 2-core machine" in text
     assert "`pip install hydroarm`" not in site.replace("`pip install hydroarm` finds nothing", "")
-    assert "scripts/test" in readme and "about 10 minutes on a 2-core machine" in readme
+    assert "scripts/test" in readme and "about 7 minutes on a 2-core machine" in readme
