@@ -393,8 +393,10 @@ impl Arm {
         let dd = self.strokes("qd", qd)?;
         let mut en = EnergySums::<false>::new(&self.m, qd);
         let zero = [0.0; MAX_LINKS];
+        // Velocities only (no partials: T and V need none), over exactly K
+        // slots so the pass unrolls.
         with_links!(self.m.k, K => {
-            sweep::<K, K, true, _>(&self.m, d, dd, &zero[..K], &mut en)?;
+            sweep::<0, K, true, _>(&self.m, d, dd, &zero[..K], &mut en)?;
         });
         en.energy()
     }

@@ -193,6 +193,7 @@ impl Arm {
     /// The hydraulic half of the right-hand side at (y, cmd): dy/dt of the
     /// pressures and the energy integrals, the instant's flows, and the
     /// actuator forces τq that drive the arm (module docs).
+    #[inline(always)]
     fn hydraulic_flows(&self, y: &HState, cmd: &Command, end_stops: bool) -> Result<(HState, Aux, Coords, Layout)> {
         let h = self.hyd()?;
         let l = Layout::of(self, h);
@@ -304,6 +305,7 @@ impl Arm {
 
 /// Fills in dq/dt = q̇ (from y) and dq̇/dt = q̈ and checks the whole
 /// derivative for finiteness.
+#[inline(always)]
 fn finish(dy: &mut HState, y: &HState, qdd: &Coords, l: &Layout) -> Result<()> {
     let n = l.n;
     for i in 0..n {

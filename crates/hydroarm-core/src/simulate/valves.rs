@@ -184,8 +184,11 @@ impl Arm {
             let (pa, pb) = pressures(y);
             let res = control(t, &q, &qd, &pa[..k], &pb[..k])
                 .map_err(|_| Error::InvalidOption { name: "control", value: t, requirement: "failed at an output time" })
-                // One state gives the energy and the arm's half of dy/dt.
-                .and_then(|cmd| inner.state(&q, &qd).and_then(|st| inner.hydraulic_rhs_at(&st, y, &cmd, end_stops).map(|(dy, aux)| (dy, aux, st.energy()))));
+                // The right-hand side (its mass pass) and the energy (the
+                // velocity pass with partials): measured faster here than
+                // one State (closure and partial-free energy, then M̄).
+                .and_then(|cmd| inner.hydraulic_rhs(y, &cmd, end_stops))
+                .and_then(|(dy, aux)| inner.energy(&q, &qd).map(|e| (dy, aux, e)));
             let (dy, aux, e) = match res {
                 Ok(v) => v,
                 Err(error) => {
