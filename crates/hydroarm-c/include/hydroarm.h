@@ -41,22 +41,23 @@
  * thread.
  *
  * VERSIONS AND ABI POLICY
- * HYDROARM_VERSION_MAJOR/MINOR/PATCH below are the header's version (the
- * workspace's); hydroarm_version() is the loaded library's, encoded as
- * HYDROARM_VERSION. A program compiled against header version M.m.p runs
- * with any library M.m'.p' where m' >= m (for major 0: the same 0.m, any
- * patch), which is what it should check at start-up.
- * - A patch release changes no declaration of this header.
- * - A minor release may add functions, status codes and kind constants at
- *   the end; it does not remove or change an existing function's
- *   signature, a struct's layout, an enum's or constant's value, or the
- *   meaning of an argument. (Before 1.0, a minor release is allowed to
- *   break the ABI, and says so in CHANGELOG.md; the patch rule holds.)
- * - A major release may change anything, and says what in CHANGELOG.md.
- * - Never part of the ABI: the text of messages, the numbers a model gives
- *   (they follow the core's fixes), the names of a preset's parts.
+ * HYDROARM_VERSION_MAJOR/MINOR/PATCH below are this header's version (the
+ * workspace's, shared with the Rust crate and the Python package);
+ * hydroarm_version() is the loaded library's, encoded as HYDROARM_VERSION.
+ * The ABI follows the project's semantic versioning (CHANGELOG.md):
+ * - Breaking: removing or renaming a function, changing a signature, a
+ *   struct's layout, an enum's or a constant's value, or the meaning, unit
+ *   or sign of an argument or a result. Before 1.0 it raises the minor
+ *   version (0.1 -> 0.2); from 1.0 the major.
+ * - Additions (functions, status codes, kind constants, each appended):
+ *   the patch version before 1.0, the minor from 1.0.
+ * - Not part of the ABI: the text of messages, the numbers a model gives
+ *   within its stated tolerance, the names of a preset's parts.
  * - HYDROARM_MAX_LINKS (the length of the per-cylinder arrays of the result
- *   structs) changes only with the major version.
+ *   structs) changes only in a breaking release.
+ * So a program built against header version M.m.p runs with a library
+ * M.m.p' for any p' >= p before 1.0, and with M.m'.p' >= M.m.p from 1.0;
+ * check hydroarm_version() at start-up (hydroarm.hpp: check_version()).
  */
 
 #ifndef HYDROARM_H
@@ -395,8 +396,10 @@ extern "C" {
 /**
  * The version of the loaded library, (major << 16) | (minor << 8) | patch.
  * Compare with `HYDROARM_VERSION` of the header the caller was compiled
- * with: the major parts must be equal, and the library's minor at least
- * the header's. Never fails.
+ * with (the policy at the top): before 1.0 the major and minor parts must
+ * be equal and the library's patch at least the header's; from 1.0 the
+ * major parts equal and the library's (minor, patch) at least the
+ * header's. Never fails.
  */
 uint32_t hydroarm_version(void);
 
@@ -828,4 +831,4 @@ const char *hydroarm_status_name(int status);
 #endif  // __cplusplus
 
 #endif  /* HYDROARM_H */
-/* hydroarm-c header stamp: 10b3bc8b215ddeafa915f43a7f27b38508ef1580bab267f028a7cd2f92ca0602 (cbindgen 0.29.4, scripts/gen-c-header) */
+/* hydroarm-c header stamp: 89dd61121db20dc17da1204fbda93125defa9d7a71141853edbf59ef7aa85b28 (cbindgen 0.29.4, scripts/gen-c-header) */

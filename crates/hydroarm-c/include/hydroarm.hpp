@@ -85,9 +85,10 @@ struct Out {
 /// the ABI policy in hydroarm.h); throws std::runtime_error if not.
 inline void check_version() {
     const std::uint32_t lib = hydroarm_version();
-    const std::uint32_t major = lib >> 16, minor = (lib >> 8) & 0xff;
-    const bool ok = major == HYDROARM_VERSION_MAJOR &&
-                    (major == 0 ? minor == HYDROARM_VERSION_MINOR : minor >= HYDROARM_VERSION_MINOR);
+    // The same major part, not older than the header, and before 1.0 the
+    // same minor part too.
+    const bool ok = (lib >> 16) == HYDROARM_VERSION_MAJOR && lib >= HYDROARM_VERSION &&
+                    (HYDROARM_VERSION_MAJOR != 0 || ((lib >> 8) & 0xff) == HYDROARM_VERSION_MINOR);
     if (!ok) {
         throw std::runtime_error(std::string("hydroarm: library ") + hydroarm_version_string() +
                                  " does not serve header " + std::to_string(HYDROARM_VERSION_MAJOR) + "." +

@@ -81,8 +81,10 @@ const _: () = assert!(HYDROARM_MAX_COORDS == hydroarm::MAX_COORDS);
 
 /// The version of the loaded library, (major << 16) | (minor << 8) | patch.
 /// Compare with `HYDROARM_VERSION` of the header the caller was compiled
-/// with: the major parts must be equal, and the library's minor at least
-/// the header's. Never fails.
+/// with (the policy at the top): before 1.0 the major and minor parts must
+/// be equal and the library's patch at least the header's; from 1.0 the
+/// major parts equal and the library's (minor, patch) at least the
+/// header's. Never fails.
 #[unsafe(no_mangle)]
 pub extern "C" fn hydroarm_version() -> u32 {
     HYDROARM_VERSION
