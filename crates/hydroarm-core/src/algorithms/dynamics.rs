@@ -215,6 +215,32 @@ pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) ->
     Some(x)
 }
 
+/// q̈ from M̄ q̈ = τq − (C̄q̇ + Ḡ) (paper eq. (22)): the slew's row by its
+/// entry m11 (bias τ1), the strokes' block `mbar` (upper triangle, bias
+/// `bias`) by Cholesky; `tau` has the slew first where `slew`. The one
+/// solve of [`Arm::forward_dynamics`] and `State::forward_dynamics`.
+#[inline(always)]
+pub(crate) fn solve_projected<const K: usize>(tau: &[f64], slew: bool, tau1: f64, bias: &[f64; K], m11: f64, mbar: &[[f64; K]; K]) -> Result<Coords> {
+    let s = slew as usize;
+    let mut b = [0.0; K];
+    for i in 0..K {
+        b[i] = tau[s + i] - bias[i];
+    }
+    let x = cholesky_solve(mbar, &b).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
+    let mut out = Coords::zeros(0);
+    if slew {
+        if !(m11 > 0.0) {
+            return Err(Error::NotPositiveDefinite { what: "projected mass matrix M̄ (slew)" });
+        }
+        out.push((tau[0] - tau1) / m11);
+    }
+    for v in x {
+        out.push(v);
+    }
+    check_result("forward dynamics", &out)?;
+    Ok(out)
+}
+
 impl Arm {
     /// (θ̇1, θ̈1) of a state, 0 for a fixed base.
     #[inline(always)]
@@ -320,28 +346,10 @@ impl Arm {
     pub fn forward_dynamics(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized), tau: &(impl AsCoords + ?Sized)) -> Result<Coords> {
         let (q, qd, tau) = (q.coords(), qd.coords(), tau.coords());
         check_input("tau", tau, self.m.n())?;
-        let s = self.m.slew as usize;
-        let qdd = with_links!(self.m.k, K => {
+        with_links!(self.m.k, K => {
             let (tau1, bias, m11, mbar) = self.bias_and_mass::<K>(q, qd)?;
-            let mut b = [0.0; K];
-            for i in 0..K {
-                b[i] = tau[s + i] - bias[i];
-            }
-            let x = cholesky_solve(&mbar, &b).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
-            let mut out = Coords::zeros(0);
-            if self.m.slew {
-                if !(m11 > 0.0) {
-                    return Err(Error::NotPositiveDefinite { what: "projected mass matrix M̄ (slew)" });
-                }
-                out.push((tau[0] - tau1) / m11);
-            }
-            for v in x {
-                out.push(v);
-            }
-            out
-        });
-        check_result("forward dynamics", &qdd)?;
-        Ok(qdd)
+            solve_projected(tau, self.m.slew, tau1, &bias, m11, &mbar)
+        })
     }
 
     /// The projected mass matrix M̄ = RᵀMR (n × n) at q, from the bodies'

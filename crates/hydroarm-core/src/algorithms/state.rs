@@ -11,7 +11,7 @@
 //! and never allocates.
 
 use crate::algorithms::closure::{with_links, Closure};
-use crate::algorithms::dynamics::{cholesky_solve, Energy};
+use crate::algorithms::dynamics::{solve_projected, Energy};
 use crate::error::{check_input, check_result, Error, Result};
 use crate::fixed::{AsCoords, CoordMatrix, Coords};
 use crate::model::arm::Arm;
@@ -91,31 +91,18 @@ impl State {
         check_input("tau", tau, n)?;
         let s = self.slews as usize;
         let k = n - s;
-        let qdd = with_links!(k, K => {
-            let mut a = [[0.0; K]; K];
-            let mut b = [0.0; K];
+        with_links!(k, K => {
+            let mut mbar = [[0.0; K]; K];
+            let mut bias = [0.0; K];
             for i in 0..K {
-                b[i] = tau[s + i] - self.bias[s + i];
+                bias[i] = self.bias[s + i];
                 for j in i..K {
-                    a[i][j] = self.mass[(s + i, s + j)];
+                    mbar[i][j] = self.mass[(s + i, s + j)];
                 }
             }
-            let x = cholesky_solve(&a, &b).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
-            let mut out = Coords::zeros(0);
-            if self.slews {
-                let m11 = self.mass[(0, 0)];
-                if !(m11 > 0.0) {
-                    return Err(Error::NotPositiveDefinite { what: "projected mass matrix M̄ (slew)" });
-                }
-                out.push((tau[0] - self.bias[0]) / m11);
-            }
-            for v in x {
-                out.push(v);
-            }
-            out
-        });
-        check_result("forward dynamics", &qdd)?;
-        Ok(qdd)
+            let (tau1, m11) = if self.slews { (self.bias[0], self.mass[(0, 0)]) } else { (0.0, 0.0) };
+            solve_projected(tau, self.slews, tau1, &bias, m11, &mbar)
+        })
     }
 }
 
