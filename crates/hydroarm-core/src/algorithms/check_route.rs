@@ -494,6 +494,12 @@ impl Arm {
         let (mut residual, mut iterations) = (f64::INFINITY, 0);
         for it in 0..=max_iter {
             iterations = it;
+            // z wrapped before f is evaluated, so the residual reported is
+            // that of the z returned (wrapping afterwards moves z by 2πk
+            // and f by a rounding, which a tolerance near 0 would see).
+            for a in &mut s[n..] {
+                *a = wrap_angle(*a);
+            }
             let f = self.residual(&s)?;
             if check_finite("s", &s).is_err() || f.iter().any(|x| !x.is_finite()) {
                 residual = f64::NAN;
@@ -501,7 +507,7 @@ impl Arm {
             }
             residual = f.amax();
             if residual <= tol {
-                return Ok(NewtonSolve { z: s[n..].iter().map(|&a| wrap_angle(a)).collect(), iterations: it, residual });
+                return Ok(NewtonSolve { z: s[n..].to_vec(), iterations: it, residual });
             }
             if it == max_iter {
                 break;
