@@ -7,6 +7,7 @@
 //! only loading and validating a description raise) does not allocate, so
 //! the real-time paths stay allocation-free even when they fail.
 
+use crate::prelude::*;
 /// Longest name (of a link, point, cylinder, coordinate or loop), bytes.
 pub const NAME_CAPACITY: usize = 48;
 

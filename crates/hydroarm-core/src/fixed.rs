@@ -6,6 +6,7 @@
 //! Inputs are taken as anything that views as `&[f64]` ([`AsCoords`]):
 //! slices, arrays, `Vec<f64>`, nalgebra vectors and [`FixedVec`] itself.
 
+use crate::prelude::*;
 use core::fmt;
 use core::ops::{Deref, DerefMut, Index, IndexMut};
 

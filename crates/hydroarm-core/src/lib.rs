@@ -40,13 +40,19 @@
 //! # Ok::<(), hydroarm::Error>(())
 //! ```
 #![deny(missing_docs)]
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 // Layers, each using only those below it (docs/architecture.md):
-// fixed, planar, error → description → model → pass → algorithms,
+// prelude, fixed, planar, error, files (std) → description → model → pass → algorithms,
 // hydraulics → integrate → simulate → presets → paper.
+mod prelude;
 pub mod fixed;
 mod planar;
 mod error;
+#[cfg(feature = "std")]
+mod files;
 pub mod description;
 mod model;
 mod pass;

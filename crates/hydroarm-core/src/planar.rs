@@ -1,6 +1,8 @@
 //! Small plane geometry in the arm plane's (ρ, h) axes: rotations, the
 //! quarter turn J, the scalar cross product.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 /// A plane vector (m, or m/s, m/s²): two plain f64, so that the hot
 /// paths compile to straight-line scalar code.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

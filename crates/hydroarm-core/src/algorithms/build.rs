@@ -4,6 +4,7 @@
 //! assembly scan) and that the projected mass matrix is positive definite —
 //! and arms are read from and written to files.
 
+use crate::prelude::*;
 use crate::description::{Description, Payload, Warning};
 use crate::error::{Error, Result};
 use crate::fixed::{Coords, MAX_LINKS};
@@ -12,7 +13,11 @@ use crate::model::compile::{bad, compile, explain};
 use crate::model::hydraulics::Hydraulics;
 use crate::model::Drive;
 use crate::pass::kane::{sweep, Frame, NoBodies};
+#[cfg(feature = "std")]
 use std::path::Path;
+
+#[cfg(feature = "std")]
+use crate::files::{self, in_file, Format};
 
 /// Samples per stroke range in the compile-time scan of where a loop closes.
 const SCAN_SAMPLES: usize = 401;
@@ -248,9 +253,10 @@ impl Arm {
     /// Loads an arm from a description file, `.toml` or `.json` (by
     /// extension). (The paper's flat-parameter files load through
     /// [`crate::paper::load`].)
+    #[cfg(feature = "std")]
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = read(path)?;
+        let text = files::read(path)?;
         let desc = match Format::of(path)? {
             Format::Toml => Description::from_toml_str(&text),
             Format::Json => Description::from_json_str(&text),
@@ -269,40 +275,13 @@ impl Arm {
     }
 
     /// Saves the description to a `.toml` or `.json` file (by extension).
+    #[cfg(feature = "std")]
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = match Format::of(path)? {
             Format::Toml => self.description().to_toml_string()?,
             Format::Json => self.description().to_json_string()?,
         };
-        std::fs::write(path, text).map_err(|e| Error::ParameterFile(format!("cannot write {}: {e}", path.display())))
-    }
-}
-
-pub(crate) enum Format {
-    Toml,
-    Json,
-}
-
-impl Format {
-    pub(crate) fn of(path: &Path) -> Result<Self> {
-        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-            Some("toml") => Ok(Format::Toml),
-            Some("json") => Ok(Format::Json),
-            _ => Err(Error::ParameterFile(format!("{}: unknown file type; use a .toml or .json extension", path.display()))),
-        }
-    }
-}
-
-/// A file's text, or an error that names the file.
-pub(crate) fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))
-}
-
-/// A file error with the file's name in front.
-pub(crate) fn in_file(e: Error, path: &Path) -> Error {
-    match e {
-        Error::ParameterFile(m) => Error::ParameterFile(format!("{}: {m}", path.display())),
-        other => other,
+        files::write(path, &text)
     }
 }

@@ -19,6 +19,7 @@
 //! so that each checks the other. This route uses heap matrices
 //! (`nalgebra::DMatrix`): it is not for control loops.
 
+use crate::prelude::*;
 use crate::model::arm::Arm;
 use crate::algorithms::closure::z_layout;
 use crate::fixed::{AsCoords, MAX_LINKS};

@@ -7,6 +7,7 @@
 //! a four-bar adds the rocker's and the coupler's angles relative to link
 //! k−1. For the paper's arm z = (θ2, θ3, θ5, θ6).
 
+use crate::prelude::*;
 use crate::model::arm::Arm;
 use crate::fixed::{AsCoords, Coords, Dependent, FixedMat, FixedVec, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
 use crate::error::{check_input, check_result, Error, LoopRef, Result, Triangle};

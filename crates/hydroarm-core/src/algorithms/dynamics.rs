@@ -16,6 +16,8 @@
 //! Everything here is fixed-size and allocation-free, and refuses (with an
 //! error, not a NaN) a state inside a loop's dead-point margin.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use crate::model::arm::Arm;
 use crate::algorithms::closure::with_links;
 use crate::fixed::{AsCoords, CoordMatrix, Coords, Dependent, MAX_LINKS};

@@ -40,6 +40,8 @@
 //! θ1 passes π/2 at t = 9 s, from where the formula returns θ1 − π, a pose
 //! that needs d4 below its limit. Here both sides are solved with atan2.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use core::f64::consts::PI;
 
 use crate::model::arm::Arm;

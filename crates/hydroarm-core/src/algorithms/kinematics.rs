@@ -6,6 +6,7 @@
 //! (ρ cos θ1, ρ sin θ1, h) for a slewing arm and at (ρ, 0, h) for a fixed
 //! base (the plane is then the world's x–z plane).
 
+use crate::prelude::*;
 use crate::model::arm::Arm;
 use crate::algorithms::closure::{with_links, Closure};
 use crate::fixed::{AsCoords, PointJacobian, MAX_COORDS, MAX_LINKS};

@@ -15,8 +15,9 @@
 //! valid description.
 
 
+use crate::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
-use std::collections::BTreeMap;
+use alloc::collections::BTreeMap;
 
 
 /// A point of a link, in the link's frame (x, y), m.

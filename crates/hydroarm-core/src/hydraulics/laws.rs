@@ -1,6 +1,8 @@
 //! The constitutive laws of the hydraulic layer (docs/model.md §10), each a
 //! smooth function so that the valve-driven right-hand side stays smooth.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use crate::model::hydraulics::Cyl;
 
 impl Cyl {

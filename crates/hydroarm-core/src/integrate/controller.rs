@@ -13,6 +13,8 @@
 //! that cannot be evaluated halves h. Below the minimum step the step
 //! fails, with the last cause of rejection.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use super::options::Options;
 use super::step::StepError;
 use nalgebra::SVector;

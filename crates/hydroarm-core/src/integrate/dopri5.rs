@@ -1,5 +1,7 @@
 //! The Dormand–Prince 5(4) stepper: one step at a time, with its dense output.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use super::controller::{Attempt, Controller, ErrorNorm};
 use super::options::Options;
 use super::step::{evaluate, first_non_finite, EvalFail, StepError, StepInfo, Stats, Stepper, Trajectory};

@@ -10,6 +10,7 @@
 //! sign change that comes and goes within one step is not seen (bound the
 //! step with `max_step` if that matters).
 
+use crate::prelude::*;
 use super::step::Stepper;
 use nalgebra::SVector;
 

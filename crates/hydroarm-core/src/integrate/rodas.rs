@@ -20,6 +20,8 @@
 //! Equations II: Stiff and Differential-Algebraic Problems*, 2nd ed.,
 //! Springer 1996, §IV.7.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use super::controller::{Attempt, Controller, ErrorNorm};
 use super::lu::Lu;
 use super::options::Options;

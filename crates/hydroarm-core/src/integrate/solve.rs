@@ -1,6 +1,7 @@
 //! The driver: a whole solve from t0 to t1 with output, events and a status,
 //! shaped like scipy's `solve_ivp`.
 
+use crate::prelude::*;
 use super::dopri5::Dopri5;
 use super::events::{locate, side, Event, EventHit};
 use super::options::{Method, Options};

@@ -91,7 +91,7 @@ impl<E: core::fmt::Display> core::fmt::Display for StepError<E> {
     }
 }
 
-impl<E: core::fmt::Debug + core::fmt::Display> std::error::Error for StepError<E> {}
+impl<E: core::fmt::Debug + core::fmt::Display> core::error::Error for StepError<E> {}
 
 /// Why one evaluation of the right-hand side gave no usable derivative.
 pub(crate) enum EvalFail<E> {

@@ -6,11 +6,12 @@
 //! type and what it knows of itself (sizes, names, limits); building it
 //! (`crate::algorithms::build`) and every algorithm live above it.
 
+use crate::prelude::*;
 use crate::description::{Description, Warning};
 use crate::model::compile::Names;
 use crate::model::hydraulics::Hydraulics;
 use crate::model::{FrameRef, Mechanism};
-use std::sync::Arc;
+use alloc::sync::Arc;
 
 /// A hydraulic arm of the class of docs/model.md: an optional slewing base,
 /// a chain of 1 to 6 links in the vertical arm plane, each driven by one

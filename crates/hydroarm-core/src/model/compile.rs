@@ -5,6 +5,7 @@
 //! move (does each loop close over its stroke range?) run on the compiled
 //! mechanism, in `crate::algorithms::build`.
 
+use crate::prelude::*;
 use crate::description::{mass_left_out, Body, Description, Inertia, Point2, Warning};
 use crate::fixed::{MAX_COORDS, MAX_LINKS};
 use crate::error::{Error, LoopRef, Name, Result, NAME_CAPACITY};

@@ -3,6 +3,7 @@
 //! circuit's supply — checked and compiled once from the description's
 //! `hydraulics` tables. The laws that use them are in `crate::hydraulics`.
 
+use crate::prelude::*;
 use crate::fixed::MAX_LINKS;
 use crate::description::{Circuit, CylinderHydraulics, Description};
 use crate::model::compile::bad;

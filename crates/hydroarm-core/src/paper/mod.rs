@@ -9,13 +9,17 @@ pub mod params;
 
 pub use params::{AssemblyMode, Params};
 
-use crate::algorithms::build::{in_file, read, Format};
+#[cfg(feature = "std")]
+use crate::files::{self, in_file, Format};
 use crate::description::Description;
 use crate::error::Result;
 use crate::fixed::Coords;
 use crate::model::arm::Arm;
 use crate::Vector3;
 use core::f64::consts::PI;
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
+#[cfg(feature = "std")]
 use std::path::Path;
 
 /// The paper's arm with the given flat parameters: validates them
@@ -39,9 +43,10 @@ pub fn arm(params: &Params) -> Result<Arm> {
 /// description (it has `links`) or the paper's flat parameters (`l1 … m7`,
 /// limits; missing ones take the paper's values) — the files of earlier
 /// versions, which knew only this arm.
+#[cfg(feature = "std")]
 pub fn load(path: impl AsRef<Path>) -> Result<Arm> {
     let path = path.as_ref();
-    let text = read(path)?;
+    let text = files::read(path)?;
     let json = matches!(Format::of(path)?, Format::Json);
     from_str_as(&text, json).map_err(|e| in_file(e, path))
 }

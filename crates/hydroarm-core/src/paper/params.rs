@@ -7,10 +7,15 @@
 //! field names; a field left out takes the paper's value, an unknown field is
 //! an error (a typo must not silently fall back to a default).
 
+use crate::prelude::*;
 use crate::description::{Base, Body, Circuit, Cylinder, CylinderHydraulics, Description, Link, Payload, Side, Slew};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "std")]
 use std::path::Path;
+
+#[cfg(feature = "std")]
+use crate::files::{self, in_file, Format};
 
 /// Assembly mode of one loop of the paper's arm (docs/model.md §3, §6): each
 /// loop is a triangle and closes in two mirror-image ways.
@@ -322,47 +327,27 @@ impl Params {
     }
 
     /// Loads a `.toml` or `.json` file (by extension) and validates it.
+    #[cfg(feature = "std")]
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let format = Format::of(path)?;
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::ParameterFile(format!("cannot read {}: {e}", path.display())))?;
+        let text = files::read(path)?;
         match format {
             Format::Toml => Self::from_toml_str(&text),
             Format::Json => Self::from_json_str(&text),
         }
-        .map_err(|e| match e {
-            Error::ParameterFile(m) => Error::ParameterFile(format!("{}: {m}", path.display())),
-            other => other,
-        })
+        .map_err(|e| in_file(e, path))
     }
 
     /// Saves to a `.toml` or `.json` file (by extension).
+    #[cfg(feature = "std")]
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = match Format::of(path)? {
             Format::Toml => self.to_toml_string()?,
             Format::Json => self.to_json_string()?,
         };
-        std::fs::write(path, text).map_err(|e| Error::ParameterFile(format!("cannot write {}: {e}", path.display())))
-    }
-}
-
-enum Format {
-    Toml,
-    Json,
-}
-
-impl Format {
-    fn of(path: &Path) -> Result<Self> {
-        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
-            Some("toml") => Ok(Format::Toml),
-            Some("json") => Ok(Format::Json),
-            _ => Err(Error::ParameterFile(format!(
-                "{}: unknown file type; use a .toml or .json extension",
-                path.display()
-            ))),
-        }
+        files::write(path, &text)
     }
 }
 
@@ -470,7 +455,7 @@ impl Params {
     /// As [`Params::of`], from a description.
     pub fn from_description(d: &Description) -> Option<Params> {
         let [boom, arm] = d.links.as_slice() else { return None };
-        let point = |pts: &std::collections::BTreeMap<String, [f64; 2]>, n: &str, i: usize| pts.get(n).map(|p| p[i]);
+        let point = |pts: &alloc::collections::BTreeMap<String, [f64; 2]>, n: &str, i: usize| pts.get(n).map(|p| p[i]);
         let mode = |side: Option<Side>, reference: Side| match side {
             Some(s) if s == reference => Some(AssemblyMode::Reference),
             Some(_) => Some(AssemblyMode::Flipped),

@@ -2,6 +2,7 @@
 //! description file compiled into the crate; `my-hoan-2019`, the paper's
 //! arm, is the default everywhere ([`Arm::default`]).
 
+use crate::prelude::*;
 use crate::description::Description;
 use crate::error::{Error, Result};
 use crate::model::arm::Arm;

@@ -35,6 +35,7 @@
 //! compression); the crossings of the stroke limits are then the starts
 //! and ends of contact.
 
+use crate::prelude::*;
 mod options;
 mod run;
 mod status;

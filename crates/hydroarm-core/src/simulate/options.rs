@@ -15,6 +15,7 @@
 //! pressures and energy integrals; every other integrator option is the
 //! caller's.
 
+use crate::prelude::*;
 use crate::fixed::MAX_COORDS;
 use crate::hydraulics::rhs::HCAP;
 use crate::integrate::{Atol, Options};

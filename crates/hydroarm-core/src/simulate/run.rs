@@ -4,6 +4,7 @@
 //! events), the lookup of terminal names, and the translation of the
 //! integrator's events and status into [`Crossing`]s and a [`SimStatus`].
 
+use crate::prelude::*;
 use super::{Crossing, SimStatus};
 use crate::model::arm::Arm;
 use crate::fixed::Coords;

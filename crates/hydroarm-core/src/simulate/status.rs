@@ -1,6 +1,7 @@
 //! How a simulation ended and what it met on the way: the status and the
 //! limit crossings both simulations report (docs/model.md §8, §10).
 
+use crate::prelude::*;
 use crate::fixed::Coords;
 use crate::error::Error;
 

@@ -8,6 +8,7 @@
 //! dead point (terminal), and each line's pressure reaching its relief
 //! pressure (`{cylinder}_a_relief`, `{cylinder}_b_relief`).
 
+use crate::prelude::*;
 use super::options::ValveSimOptions;
 use super::run::{RhsError, RunEvents};
 use super::{Crossing, SimStatus};
