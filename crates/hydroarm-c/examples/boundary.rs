@@ -3,7 +3,10 @@
 //! function pointer through `black_box`, so the call is an opaque indirect
 //! call as from C, with the argument checks and the panic guard) against
 //! the Rust call `Arm::inverse_dynamics` on the same states, in one run:
-//! best of 9 rounds of 200 000 calls, ns per call.
+//! best of 9 rounds of 200 000 calls, ns per call. Every input of the Rust
+//! call goes through `black_box` too: a C caller's arrays are opaque to the
+//! library, and a Rust loop whose q̇ and q̈ the compiler can see hoists
+//! their checks out of the loop, which is not a cost of the boundary.
 //!
 //!     cargo run --release -p hydroarm-c --example boundary
 
@@ -57,7 +60,7 @@ fn main() {
         let fd_c: Call = black_box(hydroarm_forward_dynamics);
         let mut out = vec![0.0; n];
         let id_rust = best(N, |i| {
-            black_box(arm.inverse_dynamics(black_box(&qs[i % m]), &qd, &qd)).unwrap();
+            black_box(arm.inverse_dynamics(black_box(&qs[i % m]), black_box(&qd), black_box(&qd))).unwrap();
         });
         let id_ffi = best(N, |i| {
             let q = black_box(&qs[i % m]);
@@ -67,7 +70,7 @@ fn main() {
             black_box(&out);
         });
         let fd_rust = best(N, |i| {
-            black_box(arm.forward_dynamics(black_box(&qs[i % m]), &qd, &tau)).unwrap();
+            black_box(arm.forward_dynamics(black_box(&qs[i % m]), black_box(&qd), black_box(&tau))).unwrap();
         });
         let fd_ffi = best(N, |i| {
             let q = black_box(&qs[i % m]);
