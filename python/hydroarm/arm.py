@@ -1117,8 +1117,13 @@ class Arm:
                 of a constant-flow pump; by default the meter-in holding
                 pressures at q0 (:meth:`hydraulic_inverse_dynamics` at
                 ``(q0, 0, 0)``) and the circuit's supply pressure.
-            method: the integrator, ``"RK45"`` (the core's default) or
-                ``"RODAS"``.
+            method: the integrator, ``"RK45"`` (the core's default),
+                ``"RODAS"``, or ``"auto"`` (RK45 until its stiffness test
+                fires, then RODAS to the end; ``switched_at`` of the result
+                says when). RK45's stiffness test (Hairer's: every 1000
+                accepted steps, then every step while it finds h·λ > 3.25)
+                ends a stiff run with reason ``"stiff"`` and a message that
+                names RODAS, instead of creeping through millions of steps.
 
         Returns:
             A :class:`~hydroarm.Simulation` with ``(m, n)`` arrays ``q``,

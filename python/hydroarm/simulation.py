@@ -80,8 +80,9 @@ class Simulation:
             −1 the run failed (see ``reason``, ``message``).
         reason: ``"completed"``, ``"stopped"``, ``"non_finite_force"``,
             ``"force_law_failed"``, ``"model_failed"``,
-            ``"non_finite_derivative"``, ``"step_underflow"`` or
-            ``"max_steps_exceeded"``.
+            ``"non_finite_derivative"``, ``"step_underflow"``,
+            ``"max_steps_exceeded"`` or ``"stiff"`` (RK45's stiffness test
+            fired: use ``method="RODAS"`` or ``"auto"``).
         message: a sentence saying how the run ended.
         success: ``status >= 0``.
         t_final: the last time reached, s.
@@ -90,6 +91,9 @@ class Simulation:
         nfev: the number of force-law evaluations.
         n_accepted: the number of accepted steps.
         n_rejected: the number of rejected steps.
+        switched_at: with ``method="auto"``, the time (s) from which RODAS
+            took the steps (RK45's stiffness test fired there); ``None``
+            where RK45 took them all.
         end_stops: whether the end-stop cushions acted on the run (asked for,
             and the arm has hydraulic data).
         end_stop_forces: ``(m, K)`` the cushions' force on each cylinder at
@@ -101,7 +105,7 @@ class Simulation:
     __slots__ = (
         "t", "q", "qd", "energy", "residual", "events", "event", "t_event", "status",
         "reason", "message", "success", "t_final", "q_final", "qd_final", "nfev",
-        "n_accepted", "n_rejected", "end_stops", "end_stop_forces", "limit_names",
+        "n_accepted", "n_rejected", "switched_at", "end_stops", "end_stop_forces", "limit_names",
     )  # fmt: skip
 
     def __init__(self, raw: Dict[str, Any], limit_names: Sequence[str]) -> None:
@@ -124,6 +128,7 @@ class Simulation:
         self.nfev: int = raw["nfev"]
         self.n_accepted: int = raw["n_accepted"]
         self.n_rejected: int = raw["n_rejected"]
+        self.switched_at: Optional[float] = raw["switched_at"]
         self.end_stops: bool = raw["end_stops"]
         self.end_stop_forces: Optional[np.ndarray] = raw["end_stop_forces"]
         self.limit_names: "tuple[str, ...]" = tuple(limit_names)

@@ -60,6 +60,7 @@ fn end_code<E>(e: &StepError<E>) -> f64 {
         StepError::NonFiniteDerivative { .. } => 2.0,
         StepError::StepUnderflow { .. } => 3.0,
         StepError::MaxSteps { .. } => 4.0,
+        StepError::Stiff { .. } => 5.0,
     }
 }
 

@@ -24,3 +24,4 @@ mod soak_bugs;
 mod threads;
 mod description_messages;
 mod integrate_shared;
+mod stiffness;

@@ -480,5 +480,6 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSim
     d.set_item("nfev", sim.nfev)?;
     d.set_item("n_accepted", sim.n_accepted)?;
     d.set_item("n_rejected", sim.n_rejected)?;
+    d.set_item("switched_at", sim.switched_at)?;
     Ok(d)
 }

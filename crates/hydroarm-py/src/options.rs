@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
 
 /// The names of the integrators, and the core's methods.
-pub const METHODS: [(&str, Method); 2] = [("RK45", Method::Rk45), ("RODAS", Method::Rodas4)];
+pub const METHODS: [(&str, Method); 3] = [("RK45", Method::Rk45), ("RODAS", Method::Rodas4), ("auto", Method::Auto)];
 
 /// The core's method for a name of [`METHODS`].
 pub fn method(name: &str) -> PyResult<Method> {

@@ -77,6 +77,7 @@ pub(crate) fn status_name<E>(s: &SimStatus<E>) -> &'static str {
         SimStatus::NonFiniteDerivative { .. } => "non_finite_derivative",
         SimStatus::StepUnderflow { .. } => "step_underflow",
         SimStatus::MaxStepsExceeded { .. } => "max_steps_exceeded",
+        SimStatus::Stiff { .. } => "stiff",
     }
 }
 
@@ -123,6 +124,7 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &Simulati
     d.set_item("nfev", sim.nfev)?;
     d.set_item("n_accepted", sim.n_accepted)?;
     d.set_item("n_rejected", sim.n_rejected)?;
+    d.set_item("switched_at", sim.switched_at)?;
     d.set_item("end_stops", sim.end_stops)?;
     if sim.end_stops {
         d.set_item("end_stop_forces", rows(py, &sim.end_stop_forces(arm), arm.links())?)?;

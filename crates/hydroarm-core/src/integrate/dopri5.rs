@@ -57,6 +57,36 @@ pub struct Dopri5<const N: usize> {
     fixed_n: u64,
     /// Right-hand-side evaluations.
     nfev: usize,
+    /// The stiffness test (`Options::stiffness_test`).
+    stiffness: Stiffness,
+}
+
+/// The state of Hairer's stiffness test (DOPRI5's NACCPT, IASTI, NONSTI).
+#[derive(Debug, Clone, Copy)]
+struct Stiffness {
+    /// Test every this many accepted steps (None: never).
+    every: Option<usize>,
+    /// Adaptive steps accepted.
+    accepted: usize,
+    /// Estimates above the limit in a row, and below it in a row.
+    hits: u32,
+    misses: u32,
+    /// The estimate that declared the problem stiff.
+    declared: Option<f64>,
+}
+
+/// The stiffness test's limit of h·λ: DOPRI5's stability region reaches
+/// about 3.3 along the negative real axis (Hairer's 3.25).
+const STIFF_H_LAMBDA: f64 = 3.25;
+/// Estimates above the limit in a row that declare the problem stiff, and
+/// below it in a row that clear the suspicion (Hairer's 15 and 6).
+const STIFF_HITS: u32 = 15;
+const STIFF_MISSES: u32 = 6;
+
+impl Stiffness {
+    fn new(every: Option<usize>) -> Self {
+        Stiffness { every, accepted: 0, hits: 0, misses: 0, declared: None }
+    }
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -83,6 +113,7 @@ impl<const N: usize> Dopri5<N> {
             fixed_t0: t0,
             fixed_n: 0,
             nfev: 0,
+            stiffness: Stiffness::new(options.stiffness_test),
         })
     }
 
@@ -107,6 +138,7 @@ impl<const N: usize> Dopri5<N> {
         self.tr.y_old = y;
         self.fixed_t0 = t;
         self.fixed_n = 0;
+        self.stiffness = Stiffness::new(self.stiffness.every);
         Ok(())
     }
 
@@ -208,6 +240,9 @@ impl<const N: usize> Dopri5<N> {
         if let Some(h) = self.fixed_step {
             return self.fixed(rhs, h);
         }
+        if let Some(h_lambda) = self.stiffness.declared {
+            return Err(StepError::Stiff { t: self.tr.t, h_lambda });
+        }
         let (t, y, f, t_bound, direction) = (self.tr.t, self.tr.y, self.f, self.tr.t_bound, self.tr.direction);
         let nfev = &mut self.nfev;
         let start = self.ctl.start(t, |ctl| initial_step(ctl, rhs, recoverable, t, &y, &f, t_bound, direction, nfev))?;
@@ -239,7 +274,46 @@ impl<const N: usize> Dopri5<N> {
             }
         })?;
         self.accept(t_new, h, y_new);
+        self.test_stiffness();
         Ok(StepInfo { t_old: self.tr.t_old, t: self.tr.t, rejected })
+    }
+
+    /// Hairer's stiffness test after an accepted adaptive step
+    /// (`Options::stiffness_test`; DOPRI5, HNW II §IV.2): h·λ ≈
+    /// h‖k₇ − k₆‖/‖y_{n+1} − y₆‖, where k₆ = f(t + h, y₆) and
+    /// k₇ = f(t + h, y_{n+1}) are the step's last two stages. A declared
+    /// stiffness ends the next step with [`StepError::Stiff`].
+    fn test_stiffness(&mut self) {
+        let st = &mut self.stiffness;
+        let Some(every) = st.every else { return };
+        st.accepted += 1;
+        if st.hits == 0 && st.accepted % every != 0 {
+            return;
+        }
+        // y₆ exactly as the step formed it: y + h·(Σ_j a₆ⱼ k_j).
+        let mut dy = SVector::<f64, N>::zeros();
+        for (j, &a) in A[5].iter().enumerate().take(5) {
+            dy.axpy(a, &self.k[j], 1.0);
+        }
+        let y6 = self.tr.y_old + dy * self.tr.h_last;
+        let num = (self.k[6] - self.k[5]).norm_squared();
+        let den = (self.tr.y - y6).norm_squared();
+        if !(den > 0.0) {
+            return;
+        }
+        let h_lambda = self.tr.h_last.abs() * (num / den).sqrt();
+        if h_lambda > STIFF_H_LAMBDA {
+            st.misses = 0;
+            st.hits += 1;
+            if st.hits >= STIFF_HITS {
+                st.declared = Some(h_lambda);
+            }
+        } else {
+            st.misses += 1;
+            if st.misses >= STIFF_MISSES {
+                st.hits = 0;
+            }
+        }
     }
 
     /// One step of the fixed-step mode: ends at fixed_t0 + n·h (no

@@ -21,6 +21,8 @@
 //! - `lu`, `rodas`: [`Rodas4`], the Rosenbrock stepper with a
 //!   finite-difference Jacobian and its LU factorisation;
 //! - `events`: [`Event`]s and their location on a step's dense output;
+//! - `auto`: the `auto` method, RK45 switching to RODAS where its
+//!   stiffness test (Hairer's, in `dopri5`) finds the problem stiff;
 //! - `solve`: [`Ivp`] / [`solve_ivp`], a whole solve with output at every
 //!   step or at requested times, events, a [`Status`] and statistics.
 //!
@@ -40,6 +42,7 @@
 //! and Differential-Algebraic Problems*, 2nd ed., Springer 1996, §IV.7
 //! (RODAS).
 
+mod auto;
 mod controller;
 mod dopri5;
 mod events;
@@ -56,3 +59,4 @@ pub use options::{Atol, Method, Options};
 pub use rodas::Rodas4;
 pub use solve::{solve_ivp, Ivp, Solution, Status};
 pub use step::{StepError, StepInfo, Stats};
+pub(crate) use step::STIFF_ADVICE;

@@ -76,6 +76,18 @@ pub struct Options<const N: usize> {
     /// The method: Dormand–Prince 5(4) (explicit, the default) or RODAS
     /// 4(3) (L-stable Rosenbrock, for stiff problems).
     pub method: Method,
+    /// RK45: Hairer's stiffness test (HNW II, §IV.2; DOPRI5's NSTIFF).
+    /// Every this many accepted steps, and then at every step while it
+    /// keeps finding stiffness, it estimates h·λ of the dominant mode from
+    /// the last two stages, both at t + h: h‖k₇ − k₆‖ / ‖y_{n+1} − y₆‖
+    /// (y₆ the sixth stage's argument). Fifteen estimates in a row above
+    /// 3.25 (the edge of the method's stability region on the negative
+    /// real axis is at 3.3) mean the step size is held by stability, not
+    /// accuracy: with [`Method::Rk45`] the solve ends with
+    /// [`super::Status::Stiff`], with [`Method::Auto`] it goes on with
+    /// RODAS. `None`: never tested. Default `Some(1000)` (Hairer's), so a
+    /// short run is never tested; ≥ 1.
+    pub stiffness_test: Option<usize>,
     /// RODAS only: the components from this one on do not enter the
     /// right-hand side (quadratures: energy integrals), so their Jacobian
     /// columns are zero and are not differenced. Default `None`: all of
@@ -92,6 +104,11 @@ pub enum Method {
     /// RODAS 4(3), an L-stable, stiffly accurate Rosenbrock method with a
     /// finite-difference Jacobian (cf. scipy's Radau for stiff problems).
     Rodas4,
+    /// Dormand–Prince 5(4) until its stiffness test
+    /// ([`Options::stiffness_test`]) finds the problem stiff, then RODAS
+    /// 4(3) from that point to the end (as LSODA switches, in one
+    /// direction only). Where the test never fires the steps are RK45's.
+    Auto,
 }
 
 impl<const N: usize> Default for Options<N> {
@@ -110,6 +127,7 @@ impl<const N: usize> Default for Options<N> {
             event_tol: 1e-12,
             state_len: None,
             method: Method::Rk45,
+            stiffness_test: Some(1000),
             jacobian_len: None,
         }
     }
@@ -182,6 +200,9 @@ impl<const N: usize> Options<N> {
         }
         if !(self.event_tol > 0.0 && self.event_tol.is_finite()) {
             return bad("event_tol", self.event_tol, "must be finite and > 0");
+        }
+        if self.stiffness_test == Some(0) {
+            return bad("stiffness_test", 0.0, "must be >= 1 (None: never test)");
         }
         if let Some(n) = self.state_len
             && !(1..=N).contains(&n)

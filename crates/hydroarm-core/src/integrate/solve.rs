@@ -2,11 +2,12 @@
 //! shaped like scipy's `solve_ivp`.
 
 use crate::prelude::*;
+use super::auto::Auto;
 use super::dopri5::Dopri5;
 use super::events::{locate, side, Event, EventHit};
 use super::options::{Method, Options};
 use super::rodas::Rodas4;
-use super::step::{StepError, Stepper};
+use super::step::{StepError, Stepper, STIFF_ADVICE};
 use crate::error::{Error, Result};
 use nalgebra::SVector;
 
@@ -53,6 +54,14 @@ pub enum Status<E> {
         /// The limit.
         max_steps: usize,
     },
+    /// RK45's stiffness test found the problem stiff
+    /// ([`Options::stiffness_test`]); RODAS, or `auto`, solves it.
+    Stiff {
+        /// Where the solve stopped, s.
+        t: f64,
+        /// The last estimate of h·λ (> 3.25).
+        h_lambda: f64,
+    },
 }
 
 impl<E> Status<E> {
@@ -72,7 +81,7 @@ impl<E> Status<E> {
 
     /// A short name of the status (`"completed"`, `"terminal_event"`,
     /// `"rhs_failed"`, `"non_finite_derivative"`, `"step_underflow"`,
-    /// `"max_steps_exceeded"`).
+    /// `"max_steps_exceeded"`, `"stiff"`).
     pub fn name(&self) -> &'static str {
         match self {
             Status::Completed => "completed",
@@ -81,6 +90,7 @@ impl<E> Status<E> {
             Status::NonFiniteDerivative { .. } => "non_finite_derivative",
             Status::StepUnderflow { .. } => "step_underflow",
             Status::MaxStepsExceeded { .. } => "max_steps_exceeded",
+            Status::Stiff { .. } => "stiff",
         }
     }
 
@@ -93,6 +103,7 @@ impl<E> Status<E> {
             Status::NonFiniteDerivative { t, index } => Status::NonFiniteDerivative { t, index },
             Status::StepUnderflow { t, h, min_step } => Status::StepUnderflow { t, h, min_step },
             Status::MaxStepsExceeded { t, max_steps } => Status::MaxStepsExceeded { t, max_steps },
+            Status::Stiff { t, h_lambda } => Status::Stiff { t, h_lambda },
         }
     }
 
@@ -103,6 +114,7 @@ impl<E> Status<E> {
             StepError::NonFiniteDerivative { t, index } => Status::NonFiniteDerivative { t, index },
             StepError::StepUnderflow { t, h, min_step } => Status::StepUnderflow { t, h, min_step },
             StepError::MaxSteps { t, max_steps } => Status::MaxStepsExceeded { t, max_steps },
+            StepError::Stiff { t, h_lambda } => Status::Stiff { t, h_lambda },
         }
     }
 }
@@ -121,6 +133,7 @@ impl<E: core::fmt::Display> core::fmt::Display for Status<E> {
                 "required step size {h:e} is below the minimum {min_step:e} at t = {t}: the tolerance cannot be met"
             ),
             Status::MaxStepsExceeded { t, max_steps } => write!(f, "max_steps = {max_steps} accepted steps reached at t = {t}"),
+            Status::Stiff { t, h_lambda } => write!(f, "the problem is stiff at t = {t} (h·λ ≈ {h_lambda:.2}): {STIFF_ADVICE}"),
         }
     }
 }
@@ -148,6 +161,9 @@ pub struct Solution<const N: usize, E> {
     pub n_accepted: usize,
     /// Rejected step attempts.
     pub n_rejected: usize,
+    /// [`Method::Auto`]: the time from which RODAS took the steps (its
+    /// stiffness test fired there); `None` where RK45 took them all.
+    pub switched_at: Option<f64>,
 }
 
 impl<const N: usize, E> Solution<N, E> {
@@ -254,9 +270,13 @@ where
                 let stepper = Dopri5::new(t0, self.y0, t1, &self.options)?;
                 self.drive(stepper)
             }
-            Method::Rodas4 => {
+            Method::Rodas4 | Method::Auto => {
                 if let Some(h) = self.options.fixed_step {
                     return Err(Error::InvalidOption { name: "fixed_step", value: h, requirement: "is for the RK45 method only" });
+                }
+                if self.options.method == Method::Auto {
+                    let stepper = Auto::new(t0, self.y0, t1, &self.options)?;
+                    return self.drive(stepper);
                 }
                 let stepper = Rodas4::new(t0, self.y0, t1, &self.options)?;
                 self.drive(stepper)
@@ -398,6 +418,7 @@ where
             nfev: stats.nfev,
             n_accepted: stats.n_accepted,
             n_rejected: stats.n_rejected,
+            switched_at: stepper.switched_at(),
         })
     }
 }

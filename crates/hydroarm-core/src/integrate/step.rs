@@ -73,7 +73,20 @@ pub enum StepError<E> {
         /// The limit.
         max_steps: usize,
     },
+    /// The explicit method's stiffness test found the problem stiff
+    /// ([`super::Options::stiffness_test`]): its steps are held at the edge
+    /// of its stability region, and a stiff method (RODAS) would take far
+    /// fewer.
+    Stiff {
+        /// Where the stepper stands, s.
+        t: f64,
+        /// The last estimate of h·λ (> 3.25).
+        h_lambda: f64,
+    },
 }
+
+/// The advice every stiffness message ends with.
+pub(crate) const STIFF_ADVICE: &str = "its steps are held at the edge of RK45's stability region; use method RODAS (or auto, which switches)";
 
 impl<E: core::fmt::Display> core::fmt::Display for StepError<E> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -87,6 +100,7 @@ impl<E: core::fmt::Display> core::fmt::Display for StepError<E> {
                 write!(f, "required step size {h:e} is below the minimum {min_step:e} at t = {t}: the tolerance cannot be met")
             }
             StepError::MaxSteps { t, max_steps } => write!(f, "max_steps = {max_steps} accepted steps reached at t = {t}"),
+            StepError::Stiff { t, h_lambda } => write!(f, "the problem is stiff at t = {t} (h·λ ≈ {h_lambda:.2}): {STIFF_ADVICE}"),
         }
     }
 }
@@ -169,7 +183,7 @@ impl<const N: usize> Trajectory<N> {
 
 /// What the solve driver and the events need of a stepper: the state, the
 /// last step's dense output, and one step at a time. Implemented by
-/// [`super::Dopri5`] and [`super::Rodas4`].
+/// [`super::Dopri5`], [`super::Rodas4`] and the switching `auto::Auto`.
 pub(crate) trait Stepper<const N: usize> {
     /// Where the stepper stands and its last step.
     fn trajectory(&self) -> &Trajectory<N>;
@@ -209,6 +223,11 @@ pub(crate) trait Stepper<const N: usize> {
     fn dense_increment(&self, i: usize, theta: f64) -> f64;
     /// Counters so far.
     fn stats(&self) -> Stats;
+    /// Where a switching stepper ([`super::Method::Auto`]) went over to the
+    /// stiff method; `None` for the others, or before it switched.
+    fn switched_at(&self) -> Option<f64> {
+        None
+    }
     /// One accepted step (see [`super::Dopri5::step_with`]).
     fn step_with<F, Er, R>(&mut self, rhs: &mut F, recoverable: &mut R) -> Result<StepInfo, StepError<Er>>
     where

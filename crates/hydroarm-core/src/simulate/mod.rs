@@ -109,6 +109,9 @@ pub struct Simulation<E> {
     pub n_accepted: usize,
     /// Rejected step attempts.
     pub n_rejected: usize,
+    /// Method `auto`: the time from which RODAS took the steps (RK45\'s
+    /// stiffness test fired there); `None` where RK45 took them all.
+    pub switched_at: Option<f64>,
     /// Whether the end-stop cushions were on (asked for, and the arm has
     /// their data); [`Simulation::end_stop_forces`] says when they pushed.
     pub end_stops: bool,
@@ -312,6 +315,7 @@ impl Arm {
             nfev: sol.nfev,
             n_accepted: sol.n_accepted,
             n_rejected: sol.n_rejected,
+            switched_at: sol.switched_at,
             end_stops: stops.is_some(),
         })
     }

@@ -130,6 +130,7 @@ impl RunEvents {
             Status::NonFiniteDerivative { t, .. } => SimStatus::NonFiniteDerivative { t },
             Status::StepUnderflow { t, h, .. } => SimStatus::StepUnderflow { t, h },
             Status::MaxStepsExceeded { t, max_steps } => SimStatus::MaxStepsExceeded { t, max_steps },
+            Status::Stiff { t, h_lambda } => SimStatus::Stiff { t, h_lambda },
         }
     }
 }

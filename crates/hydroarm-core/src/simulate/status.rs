@@ -4,6 +4,7 @@
 use crate::prelude::*;
 use crate::fixed::Coords;
 use crate::error::Error;
+use crate::integrate::STIFF_ADVICE;
 
 /// One limit crossing (or the dead point that ended the run).
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +82,15 @@ pub enum SimStatus<E> {
         /// The budget.
         max_steps: usize,
     },
+    /// RK45's stiffness test found the problem stiff (its steps held at
+    /// the edge of its stability region): the method `RODAS`, or `auto`,
+    /// solves it in far fewer steps.
+    Stiff {
+        /// Where, s.
+        t: f64,
+        /// The last estimate of h·λ (> 3.25).
+        h_lambda: f64,
+    },
 }
 
 impl<E> SimStatus<E> {
@@ -101,6 +111,7 @@ impl<E: core::fmt::Display> core::fmt::Display for SimStatus<E> {
             SimStatus::NonFiniteDerivative { t } => write!(f, "the dynamics returned a non-finite acceleration at t = {t} s"),
             SimStatus::StepUnderflow { t, h } => write!(f, "required step size {h:e} s at t = {t} s is too small: the tolerance cannot be met"),
             SimStatus::MaxStepsExceeded { t, max_steps } => write!(f, "max_steps = {max_steps} reached at t = {t} s"),
+            SimStatus::Stiff { t, h_lambda } => write!(f, "the problem is stiff at t = {t} s (h·λ ≈ {h_lambda:.2}): {STIFF_ADVICE}"),
         }
     }
 }

@@ -60,6 +60,9 @@ pub struct ValveSimulation<E> {
     pub n_accepted: usize,
     /// Rejected steps.
     pub n_rejected: usize,
+    /// Method `auto`: the time from which RODAS took the steps (RK45\'s
+    /// stiffness test fired there); `None` where RK45 took them all.
+    pub switched_at: Option<f64>,
 }
 
 impl Arm {
@@ -179,6 +182,7 @@ impl Arm {
             nfev: sol.nfev,
             n_accepted: sol.n_accepted,
             n_rejected: sol.n_rejected,
+            switched_at: sol.switched_at,
         };
         for (&t, y) in sol.t.iter().zip(&sol.y) {
             let (q, qd) = split(y);
