@@ -1,5 +1,6 @@
-//! Batches: one state or N states per call, run without the GIL and split
-//! across threads for large N.
+//! Batches: one state or N states per call, run without the GIL and, for
+//! large N, on the process's rayon pool (work stealing over chunks of
+//! states).
 //!
 //! Each argument is a float64 array of shape `(w,)` (one state) or `(N, w)`
 //! (a batch); w is the arm's n for states, 3 for targets, 1 for times and
@@ -19,8 +20,8 @@ use numpy::{IxDyn, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArra
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::OnceLock;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicPtr, AtomicUsize, Ordering};
 
 /// What a batch call returns: the result array, or with [`OnError::Nan`]
 /// the tuple `(result, codes)`.
@@ -60,9 +61,6 @@ impl Coded for Error {
         code_of(self)
     }
 }
-
-/// Fewer states than this per thread are not worth a thread's start.
-const MIN_STATES_PER_THREAD: usize = 2048;
 
 /// One argument of a batch call, borrowed from its numpy array.
 pub struct Input<'py> {
@@ -193,8 +191,8 @@ fn batch_size(inputs: &[&Input<'_>]) -> PyResult<(usize, bool)> {
 /// Runs `f(views, i, out)` for every state `i` of the batch made of
 /// `inputs`, writing `out` (the state's `tail`-shaped result, flattened in
 /// C order) into a new array. `what` names the result for the non-finite
-/// guard. The work runs with the GIL released, on several threads for a
-/// large batch.
+/// guard. The work runs with the GIL released, on the rayon pool for a
+/// large batch (see [`pool`]).
 pub fn run<'py, F>(
     py: Python<'py>,
     what: &'static str,
@@ -259,18 +257,69 @@ where
     }
 }
 
-/// The thread count for `n` states. The core count is asked once: on Linux
-/// `available_parallelism` reads cgroup files, which costs microseconds.
-fn threads_for(n: usize) -> usize {
-    if n < 2 * MIN_STATES_PER_THREAD {
-        return 1;
+/// States per rayon task: about 0.1 ms of inverse dynamics, small enough
+/// for work stealing to even out the threads, large enough that a task's
+/// scheduling (≈ 1 µs) costs under 1 %.
+const CHUNK: usize = 1024;
+
+/// Batches of fewer states run on the calling thread: handing them to the
+/// pool costs more than a second thread saves.
+const MIN_PARALLEL: usize = 4 * CHUNK;
+
+/// The process's pool, with the id of the process that built it.
+struct Pool {
+    pid: u32,
+    pool: rayon::ThreadPool,
+}
+
+/// The one rayon pool of this process (`None` where it cannot be built:
+/// the batch then runs on the calling thread). Its size is rayon's default:
+/// `RAYON_NUM_THREADS` if set, else the cores this process may run on
+/// (affinity and cgroup quota included). Built on the first large batch and
+/// kept; any number of Python threads may submit to it at once, each
+/// waiting for its own batch.
+///
+/// Why not rayon's global pool: a process forked from one whose pool runs
+/// (Python's `multiprocessing` with "fork") has its memory but none of its
+/// threads, and a job sent there would wait forever. The pool is therefore
+/// keyed by process id: a forked child builds its own, and the parent's,
+/// whose threads do not exist in the child, is leaked there.
+fn pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: AtomicPtr<Pool> = AtomicPtr::new(std::ptr::null_mut());
+    let pid = std::process::id();
+    loop {
+        let cur = POOL.load(Ordering::Acquire);
+        // SAFETY: a non-null pointer in POOL came from `Box::into_raw`
+        // below and is never freed (leaked when replaced).
+        if let Some(p) = unsafe { cur.as_ref() }
+            && p.pid == pid
+        {
+            return Some(&p.pool);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .thread_name(|i| format!("hydroarm-{i}"))
+            .build()
+            .ok()?;
+        let new = Box::into_raw(Box::new(Pool { pid, pool }));
+        match POOL.compare_exchange(cur, new, Ordering::AcqRel, Ordering::Acquire) {
+            // SAFETY: just stored; never freed.
+            Ok(_) => return Some(unsafe { &(*new).pool }),
+            // Another thread of this process built one first: use that
+            // (next turn of the loop), dropping ours (its threads exist
+            // here, so it shuts down cleanly).
+            // SAFETY: `new` was not published.
+            Err(_) => drop(unsafe { Box::from_raw(new) }),
+        }
     }
-    static CORES: OnceLock<usize> = OnceLock::new();
-    let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |c| c.get()));
-    cores.min(n / MIN_STATES_PER_THREAD).max(1)
 }
 
 /// Fills `out` (n rows of k) and, where `nan`, `codes` (n entries).
+///
+/// Each state is computed alone, from its own rows, by the same code
+/// whatever thread runs it: the result is the same to the bit for any
+/// number of threads. With `Raise` the error returned is the lowest failing
+/// index's, as a loop over the states would find it; states past the
+/// lowest failure found so far are skipped.
 #[allow(clippy::too_many_arguments)]
 fn fill<E, F>(
     n: usize,
@@ -290,7 +339,7 @@ where
     // need not be computed (when the batch raises).
     let first_bad = AtomicUsize::new(usize::MAX);
     let chunk_range = |start: usize, out: &mut [f64], codes: &mut [u8]| -> Result<(), (usize, E)> {
-        for (j, slot) in out.chunks_exact_mut(k.max(1)).enumerate() {
+        for (j, slot) in out.chunks_exact_mut(k).enumerate() {
             let i = start + j;
             if i > first_bad.load(Ordering::Relaxed) {
                 break;
@@ -319,36 +368,25 @@ where
     if k == 0 || n == 0 {
         return Ok(());
     }
-    let threads = threads_for(n);
-    if threads == 1 {
+    let pool = if n < MIN_PARALLEL { None } else { pool().filter(|p| p.current_num_threads() > 1) };
+    let Some(pool) = pool else {
         return chunk_range(0, out, codes);
-    }
-    let per = n.div_ceil(threads);
-    // Each thread's share of the codes: its rows' entries, or nothing.
-    let mut code_parts: Vec<&mut [u8]> = if nan { codes.chunks_mut(per).collect() } else { Vec::new() };
-    code_parts.resize_with(n.div_ceil(per), || &mut []);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = out
-            .chunks_mut(per * k)
-            .zip(code_parts)
-            .enumerate()
-            .map(|(c, (part, codes))| {
-                let chunk_range = &chunk_range;
-                s.spawn(move || chunk_range(c * per, part, codes))
-            })
-            .collect();
-        let mut first: Option<(usize, E)> = None;
-        for h in handles {
-            match h.join() {
-                Ok(Ok(())) => {}
-                Ok(Err((i, e))) => {
-                    if first.as_ref().is_none_or(|(j, _)| i < *j) {
-                        first = Some((i, e));
-                    }
-                }
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
+    };
+    let run = |(c, (part, codes)): (usize, (&mut [f64], &mut [u8]))| chunk_range(c * CHUNK, part, codes);
+    pool.install(|| {
+        if nan {
+            // No state fails the batch here: a failure is a NaN row and a code.
+            out.par_chunks_mut(CHUNK * k).zip(codes.par_chunks_mut(CHUNK)).enumerate().try_for_each(run)
+        } else {
+            // The lowest of the chunks' first failures.
+            let no_codes = || &mut [][..];
+            out.par_chunks_mut(CHUNK * k)
+                .map(|part| (part, no_codes()))
+                .enumerate()
+                .map(run)
+                .filter_map(Result::err)
+                .min_by_key(|(i, _)| *i)
+                .map_or(Ok(()), Err)
         }
-        first.map_or(Ok(()), Err)
     })
 }
