@@ -18,7 +18,7 @@ _REAL_KINDS = "iuf"
 
 
 def as_real_array(x: Any, name: str) -> np.ndarray:
-    """`x` as a C-contiguous float64 array, or a TypeError/InputError naming `name`.
+    """`x` as a C-contiguous, aligned float64 array, or a TypeError/InputError naming `name`.
 
     Integers and floats of any width are accepted; strings, booleans, complex
     numbers and objects are a TypeError; a ragged nested list is an InputError.
@@ -32,7 +32,10 @@ def as_real_array(x: Any, name: str) -> np.ndarray:
             raise InputError(f"{name} is not a rectangular array of numbers: {e}") from None
     if a.dtype.kind not in _REAL_KINDS:
         raise TypeError(f"{name} must hold real numbers (int or float), got dtype {a.dtype}")
-    return np.asarray(a, dtype=np.float64, order="C")
+    a = np.asarray(a, dtype=np.float64, order="C")
+    # A float64 array at an odd address (np.frombuffer with an offset) is
+    # kept by asarray; the native module reads aligned memory only.
+    return a if a.flags.aligned else a.copy()
 
 
 def as_states(x: Any, name: str, width: int) -> np.ndarray:

@@ -153,3 +153,28 @@ def test_batch_holds_no_memory_beyond_its_output(arm):
         tracemalloc.stop()
     assert tau.nbytes == out_bytes
     assert peak < out_bytes * 1.05 + 64_000, peak
+
+
+def unaligned_copy(x: np.ndarray) -> np.ndarray:
+    """`x` (float64) in memory at an odd address, as np.frombuffer with an
+    offset gives it."""
+    buf = np.zeros(x.nbytes + 1, dtype=np.uint8)
+    a = np.frombuffer(buf.data, dtype=np.float64, count=x.size, offset=1).reshape(x.shape)
+    a.flags.writeable = True
+    a[...] = x
+    assert not a.flags.aligned
+    return a
+
+
+@pytest.mark.parametrize("n", [1, 5])
+def test_unaligned_arrays_are_read(arm, n):
+    # Such an array made the native module panic (PanicException, not a
+    # ValueError); the API now reads it through an aligned copy.
+    q, qd, qdd = random_states(n, seed=2)
+    args = [x[0] if n == 1 else x for x in (q, qd, qdd)]
+    want = arm.inverse_dynamics(*args)
+    got = arm.inverse_dynamics(*[unaligned_copy(x) for x in args])
+    assert got.tobytes() == want.tobytes()
+    # the native module alone refuses it with an InputError naming it
+    with pytest.raises(hydroarm.InputError, match="^qd must be aligned"):
+        arm._native.inverse_dynamics(args[0], unaligned_copy(args[1]), args[2], None)

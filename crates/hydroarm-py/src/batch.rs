@@ -72,8 +72,8 @@ pub struct Input<'py> {
 }
 
 impl<'py> Input<'py> {
-    /// Borrows `obj` as argument `name`: a C-contiguous float64 array of
-    /// shape `(width,)` or `(N, width)`.
+    /// Borrows `obj` as argument `name`: a C-contiguous, aligned float64
+    /// array of shape `(width,)` or `(N, width)`.
     pub fn new(obj: &Bound<'py, PyAny>, name: &'static str, width: usize) -> PyResult<Self> {
         let array: PyReadonlyArrayDyn<'py, f64> = obj.extract().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -93,6 +93,10 @@ impl<'py> Input<'py> {
         };
         if !array.is_c_contiguous() {
             return Err(InputError::new_err(format!("{name} must be C-contiguous")));
+        }
+        // numpy allows float64 arrays at odd addresses; a slice may not.
+        if !array.is_aligned() {
+            return Err(InputError::new_err(format!("{name} must be aligned (its data at a multiple of 8 bytes)")));
         }
         Ok(Input { name, array, width, rows })
     }
