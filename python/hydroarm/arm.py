@@ -33,6 +33,15 @@ PathLike = Union[str, "os.PathLike[str]"]
 #: constant).
 FORCE_PROFILES: "tuple[str, ...]" = tuple(_native.Arm.force_profiles())
 
+#: The default of every ``errors``. ``errors is _RAISE`` (the default, or
+#: the literal ``"raise"``, which Python interns) lets a real-time method try
+#: its native single-state call first (``_native.Arm.*_one``): one state
+#: that succeeds is answered there, without the conversions below; any
+#: other input, and every failure, takes the general path, so errors and
+#: messages are the general path's. An equal string that is not this object
+#: takes the general path alone, with the same result.
+_RAISE = "raise"
+
 #: The values of every batch method's ``errors``: ``"raise"`` (the default)
 #: raises the error of the lowest failing state; ``"nan"`` fills a failing
 #: state's rows with NaN and returns ``(result, status)``, ``status`` the
@@ -488,6 +497,10 @@ class Arm:
         Raises:
             ClosureError: a stroke outside its loop's assembly domain.
         """
+        if errors is _RAISE:
+            r = self._native.fk_one(q)
+            if r is not None:
+                return r
         return batch_result(self._native.fk(self._q(q, "q"), errors), errors)
 
     def tool_pitch(self, q: Any, *, errors: str = "raise") -> Any:
@@ -547,6 +560,10 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
+        if errors is _RAISE:
+            r = self._native.jacobian_one(q)
+            if r is not None:
+                return r
         return batch_result(self._native.jacobian(self._q(q, "q"), errors), errors)
 
     def jacobian_dot(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
@@ -574,6 +591,10 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
+        if errors is _RAISE:
+            r = self._native.ee_velocity_one(q, qd)
+            if r is not None:
+                return r
         return batch_result(self._native.ee_velocity(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
     def ee_acceleration(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
@@ -711,6 +732,10 @@ class Arm:
             InputError: NaN or infinite input, or a wrong shape.
             SolverError: a result that overflows.
         """
+        if errors is _RAISE:
+            r = self._native.inverse_dynamics_one(q, qd, qdd)
+            if r is not None:
+                return r
         return batch_result(self._native.inverse_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
 
     def forward_dynamics(self, q: Any, qd: Any, tau: Any, *, errors: str = "raise") -> np.ndarray:
@@ -730,6 +755,10 @@ class Arm:
             DeadPointError, ClosureError, InputError: as :meth:`inverse_dynamics`.
             SolverError: ``M̄`` is not positive definite.
         """
+        if errors is _RAISE:
+            r = self._native.forward_dynamics_one(q, qd, tau)
+            if r is not None:
+                return r
         return batch_result(self._native.forward_dynamics(self._q(q, "q"), self._q(qd, "qd"), self._q(tau, "tau"), errors), errors)
 
     def constraint_forces(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
@@ -788,6 +817,10 @@ class Arm:
         Raises:
             DeadPointError: a loop inside its dead-point margin.
         """
+        if errors is _RAISE:
+            r = self._native.mass_matrix_one(q)
+            if r is not None:
+                return r
         return batch_result(self._native.mass_matrix(self._q(q, "q"), errors), errors)
 
     def coriolis(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
@@ -799,6 +832,10 @@ class Arm:
         Returns:
             ``(n,)`` or ``(N, n)``.
         """
+        if errors is _RAISE:
+            r = self._native.coriolis_one(q, qd)
+            if r is not None:
+                return r
         return batch_result(self._native.coriolis(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
     def gravity(self, q: Any, *, errors: str = "raise") -> np.ndarray:
@@ -810,6 +847,10 @@ class Arm:
         Returns:
             ``(n,)`` or ``(N, n)``.
         """
+        if errors is _RAISE:
+            r = self._native.gravity_one(q)
+            if r is not None:
+                return r
         return batch_result(self._native.gravity(self._q(q, "q"), errors), errors)
 
     def energy(self, q: Any, qd: Any, *, errors: str = "raise") -> Any:

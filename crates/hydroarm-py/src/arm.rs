@@ -5,6 +5,7 @@
 
 use crate::batch::{self, Batch, Input, OnError};
 use crate::errors::{to_pyerr, to_pyerr_at, InputError};
+use crate::single;
 use hydroarm::description::Inertia;
 use hydroarm::{Arm, Coords, IkSolutions, Payload, Vector3};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
@@ -106,6 +107,51 @@ impl PyArm {
 /// `q_prev` (where given).
 fn inputs_len(has_near: bool) -> usize {
     if has_near { 2 } else { 1 }
+}
+
+/// What a `*_one` method returns: the result, or None for the general path.
+type One<'py> = PyResult<Option<Bound<'py, PyAny>>>;
+
+/// The per-state kernels that a method's batch (`PyArm::each`) and its
+/// single-state entry point (`*_one`, `single::one`) share: one state's
+/// result from its rows, written into its slot in C order.
+mod kernel {
+    use super::{put, Arm};
+    use hydroarm::Result;
+
+    pub fn inverse_dynamics(a: &Arm, [q, qd, qdd]: [&[f64]; 3], out: &mut [f64]) -> Result<()> {
+        put(out, &a.inverse_dynamics(q, qd, qdd)?)
+    }
+
+    pub fn forward_dynamics(a: &Arm, [q, qd, tau]: [&[f64]; 3], out: &mut [f64]) -> Result<()> {
+        put(out, &a.forward_dynamics(q, qd, tau)?)
+    }
+
+    pub fn gravity(a: &Arm, [q]: [&[f64]; 1], out: &mut [f64]) -> Result<()> {
+        put(out, &a.gravity(q)?)
+    }
+
+    pub fn coriolis(a: &Arm, [q, qd]: [&[f64]; 2], out: &mut [f64]) -> Result<()> {
+        put(out, &a.coriolis(q, qd)?)
+    }
+
+    pub fn mass_matrix(a: &Arm, [q]: [&[f64]; 1], out: &mut [f64]) -> Result<()> {
+        a.mass_matrix(q)?.write_row_major(out);
+        Ok(())
+    }
+
+    pub fn fk(a: &Arm, [q]: [&[f64]; 1], out: &mut [f64]) -> Result<()> {
+        put(out, a.ee_position(q)?.as_slice())
+    }
+
+    pub fn jacobian(a: &Arm, [q]: [&[f64]; 1], out: &mut [f64]) -> Result<()> {
+        a.ee_jacobian(q)?.write_row_major(out);
+        Ok(())
+    }
+
+    pub fn ee_velocity(a: &Arm, [q, qd]: [&[f64]; 2], out: &mut [f64]) -> Result<()> {
+        put(out, a.ee_velocity(q, qd)?.as_slice())
+    }
 }
 
 /// Copies one state's result into its slot.
@@ -292,7 +338,7 @@ impl PyArm {
     /// Tool point E: (3,) or (N, 3).
     #[pyo3(signature = (q, errors=None))]
     fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "fk", [(q, "q")], &[3], errors, |a, [q], out| put(out, a.ee_position(q)?.as_slice()))
+        self.each(py, "fk", [(q, "q")], &[3], errors, kernel::fk)
     }
 
     /// Tool pitch: () or (N,).
@@ -321,10 +367,7 @@ impl PyArm {
     /// Jacobian ∂E/∂q: (3, n) or (N, 3, n).
     #[pyo3(signature = (q, errors=None))]
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "jacobian", [(q, "q")], &[3, self.n], errors, |a, [q], out| {
-            a.ee_jacobian(q)?.write_row_major(out);
-            Ok(())
-        })
+        self.each(py, "jacobian", [(q, "q")], &[3, self.n], errors, kernel::jacobian)
     }
 
     /// J̇ along q̇: (3, n) or (N, 3, n).
@@ -339,7 +382,7 @@ impl PyArm {
     /// Ė = J q̇: (3,) or (N, 3).
     #[pyo3(signature = (q, qd, errors=None))]
     fn ee_velocity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "ee_velocity", [(q, "q"), (qd, "qd")], &[3], errors, |a, [q, qd], out| put(out, a.ee_velocity(q, qd)?.as_slice()))
+        self.each(py, "ee_velocity", [(q, "q"), (qd, "qd")], &[3], errors, kernel::ee_velocity)
     }
 
     /// Ë = J q̈ + J̇ q̇: (3,) or (N, 3).
@@ -355,17 +398,13 @@ impl PyArm {
     /// τq for the motion (q, q̇, q̈): (n,) or (N, n).
     #[pyo3(signature = (q, qd, qdd, errors=None))]
     fn inverse_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "inverse_dynamics", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, |a, [q, qd, qdd], out| {
-            put(out, &a.inverse_dynamics(q, qd, qdd)?)
-        })
+        self.each(py, "inverse_dynamics", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, kernel::inverse_dynamics)
     }
 
     /// q̈ from (q, q̇) and τq: (n,) or (N, n).
     #[pyo3(signature = (q, qd, tau, errors=None))]
     fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "forward_dynamics", [(q, "q"), (qd, "qd"), (tau, "tau")], &[self.n], errors, |a, [q, qd, tau], out| {
-            put(out, &a.forward_dynamics(q, qd, tau)?)
-        })
+        self.each(py, "forward_dynamics", [(q, "q"), (qd, "qd"), (tau, "tau")], &[self.n], errors, kernel::forward_dynamics)
     }
 
     /// Loop-closure multipliers λ: (nz,) or (N, nz).
@@ -388,22 +427,19 @@ impl PyArm {
     /// Projected mass matrix M̄: (n, n) or (N, n, n).
     #[pyo3(signature = (q, errors=None))]
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "mass_matrix", [(q, "q")], &[self.n, self.n], errors, |a, [q], out| {
-            a.mass_matrix(q)?.write_row_major(out);
-            Ok(())
-        })
+        self.each(py, "mass_matrix", [(q, "q")], &[self.n, self.n], errors, kernel::mass_matrix)
     }
 
     /// Velocity terms C̄ q̇: (n,) or (N, n).
     #[pyo3(signature = (q, qd, errors=None))]
     fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "coriolis", [(q, "q"), (qd, "qd")], &[self.n], errors, |a, [q, qd], out| put(out, &a.coriolis(q, qd)?))
+        self.each(py, "coriolis", [(q, "q"), (qd, "qd")], &[self.n], errors, kernel::coriolis)
     }
 
     /// Gravity terms Ḡ: (n,) or (N, n).
     #[pyo3(signature = (q, errors=None))]
     fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
-        self.each(py, "gravity", [(q, "q")], &[self.n], errors, |a, [q], out| put(out, &a.gravity(q)?))
+        self.each(py, "gravity", [(q, "q")], &[self.n], errors, kernel::gravity)
     }
 
     /// (kinetic, potential, total) energy, J: (3,) or (N, 3).
@@ -413,6 +449,52 @@ impl PyArm {
             let e = a.energy(q, qd)?;
             put(out, &[e.kinetic, e.potential, e.total])
         })
+    }
+
+    // ---- one state, the lean way -------------------------------------
+    // Each `*_one`: the method of that name for one state that succeeds,
+    // its arguments as the user gave them; None for anything else (see
+    // `single`), for the Python wrapper's general path to convert, check
+    // and raise.
+
+    /// `inverse_dynamics` of one state: (n,), or None.
+    fn inverse_dynamics_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q, qd, qdd], &[self.n], |r, out| kernel::inverse_dynamics(&self.arm, r, out))
+    }
+
+    /// `forward_dynamics` of one state: (n,), or None.
+    fn forward_dynamics_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q, qd, tau], &[self.n], |r, out| kernel::forward_dynamics(&self.arm, r, out))
+    }
+
+    /// `gravity` of one state: (n,), or None.
+    fn gravity_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q], &[self.n], |r, out| kernel::gravity(&self.arm, r, out))
+    }
+
+    /// `coriolis` of one state: (n,), or None.
+    fn coriolis_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q, qd], &[self.n], |r, out| kernel::coriolis(&self.arm, r, out))
+    }
+
+    /// `mass_matrix` of one state: (n, n), or None.
+    fn mass_matrix_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q], &[self.n, self.n], |r, out| kernel::mass_matrix(&self.arm, r, out))
+    }
+
+    /// `fk` of one state: (3,), or None.
+    fn fk_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q], &[3], |r, out| kernel::fk(&self.arm, r, out))
+    }
+
+    /// `jacobian` of one state: (3, n), or None.
+    fn jacobian_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q], &[3, self.n], |r, out| kernel::jacobian(&self.arm, r, out))
+    }
+
+    /// `ee_velocity` of one state: (3,), or None.
+    fn ee_velocity_one<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> One<'py> {
+        single::one(py, self.n, [q, qd], &[3], |r, out| kernel::ee_velocity(&self.arm, r, out))
     }
 
     // ---- inverse kinematics -----------------------------------------

@@ -1,7 +1,8 @@
 //! Python bindings of hydroarm: the native module `hydroarm._native`.
 //!
-//! Thin: conversion between numpy arrays and core values, batching, and the
-//! mapping of core errors to Python exceptions. No physics lives here: every
+//! Thin: conversion between numpy arrays and core values, batching (and a
+//! lean entry point for one state, `single`), and the mapping of core
+//! errors to Python exceptions. No physics lives here: every
 //! number comes from the core, for any arm it can describe. The pure-Python
 //! package `python/hydroarm` is the public face.
 
@@ -18,6 +19,7 @@ mod options;
 mod paper;
 mod params;
 mod simulate;
+mod single;
 
 /// The named force laws of `simulate` (profiles stated in some arm's
 /// coordinates); the general profiles are `simulate`'s own.
