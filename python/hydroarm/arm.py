@@ -73,7 +73,16 @@ class Arm:
     Every per-state method takes one state, shape ``(n,)`` per argument, or
     a batch, shape ``(N, n)``, and then returns arrays with a leading ``N``
     axis; a ``(n,)`` argument next to batched ones is used for every row.
-    Batches run without the GIL, split over the machine's cores when large.
+    Batches run without the GIL; a large one (4096 states or more) on the
+    module's pool of worker threads, shared by every call and every Python
+    thread, one per core this process may use (``RAYON_NUM_THREADS`` sets
+    another number before the first large batch), with the same result to
+    the bit for any number. One state of :meth:`inverse_dynamics`,
+    :meth:`forward_dynamics`, :meth:`gravity`, :meth:`coriolis`,
+    :meth:`mass_matrix`, :meth:`fk`, :meth:`jacobian` or
+    :meth:`ee_velocity`, as ``(n,)`` float64 arrays or lists of numbers, is
+    read and computed in one native call that keeps the GIL (under a
+    microsecond).
     If a state of a batch fails, the call raises the error of the failing
     state with the lowest index; its message starts with ``state {i}:`` and
     the exception's ``index`` is ``i``. With ``errors="nan"`` a failing
