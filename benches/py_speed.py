@@ -37,7 +37,6 @@ import time
 import timeit
 from pathlib import Path
 
-
 import hydroarm
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -80,7 +80,7 @@ def variants(x: np.ndarray, n: int):
     yield "contiguous view", big[n : 2 * n], True
     yield "list", x.tolist(), True
     yield "tuple", tuple(x.tolist()), True
-    yield "list with -0.0", [-0.0 if v == 0 else v for v in x.tolist()], True
+    yield "list with -0.0", [-0.0] + x.tolist()[1:], True
     yield "list of ints", ints.tolist(), True
     yield "list, int first", [int(ints[0])] + x.tolist()[1:], True
     yield "list, huge int", [2**53 + 1] + x.tolist()[1:], True
