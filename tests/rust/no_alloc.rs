@@ -23,28 +23,11 @@ use common::{random_coords, Rng};
 use hydroarm::integrate::{Dopri5, Options};
 use hydroarm::simulate::{split, state, State};
 use hydroarm::{presets, Arm, Coords, Error, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+#[path = "alloc_counter.rs"]
+mod alloc_counter;
 
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use alloc_counter::allocations;
 
 /// Everything one preset's run needs, prepared before counting.
 struct Case {
@@ -236,13 +219,13 @@ fn hot_paths_do_not_allocate() {
     let cases: Vec<Case> = presets::NAMES.iter().map(|&name| prepare(name)).collect();
     let mut outs: Vec<Vec<Coords>> = cases.iter().map(|c| vec![Coords::zeros(c.arm.n()); c.path.len()]).collect();
     // The counter counts: a heap allocation is seen.
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     std::hint::black_box(Vec::<u8>::with_capacity(16));
-    assert!(ALLOCS.load(Ordering::SeqCst) > before, "the counting allocator is not in use");
+    assert!(allocations() > before, "the counting allocator is not in use");
     for (c, out) in cases.iter().zip(&mut outs) {
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         let sink = exercise(c, out);
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(sink.is_finite(), "{}", c.name);
         assert_eq!(after - before, 0, "{}: {} heap allocations in the real-time paths", c.name, after - before);
     }

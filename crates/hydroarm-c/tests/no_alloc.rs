@@ -6,29 +6,12 @@
 //! this binary, so that no other test thread allocates meanwhile.)
 
 use hydroarm_c::*;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::ptr::null;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+#[path = "../../../tests/rust/alloc_counter.rs"]
+mod alloc_counter;
 
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use alloc_counter::allocations;
 
 use HydroarmStatus::*;
 
@@ -138,13 +121,13 @@ fn the_real_time_functions_do_not_allocate() {
     for c in &cases {
         unsafe { calls(c, &mut out) };
     }
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     for _ in 0..20 {
         for c in &cases {
             unsafe { calls(c, &mut out) };
         }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(after - before, 0, "{} allocations in the real-time functions", after - before);
     // On a fresh thread too, counted from its first call: its first failure
     // touches its thread-local message buffer for the first time (a const
@@ -156,11 +139,11 @@ fn the_real_time_functions_do_not_allocate() {
         s.spawn(move || {
             let shared = shared;
             let mut out = [0.0; 256];
-            let before = ALLOCS.load(Ordering::SeqCst);
+            let before = allocations();
             for c in shared.0 {
                 unsafe { calls(c, &mut out) };
             }
-            ALLOCS.load(Ordering::SeqCst) - before
+            allocations() - before
         })
         .join()
         .unwrap()
