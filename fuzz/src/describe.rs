@@ -385,6 +385,7 @@ pub fn random(b: &mut Bytes) -> Description {
         links,
         payload,
         hydraulics,
+        carrier: None,
     }
 }
 

@@ -11,6 +11,7 @@ use crate::fixed::{Coords, MAX_LINKS};
 use crate::model::arm::Arm;
 use crate::model::compile::{bad, compile, explain};
 use crate::model::hydraulics::Hydraulics;
+use crate::model::carrier::Carrier;
 use crate::model::Drive;
 use crate::pass::kane::{sweep, Frame, NoBodies};
 #[cfg(feature = "std")]
@@ -28,7 +29,9 @@ impl Arm {
     pub fn from_description(desc: Description) -> Result<Self> {
         let (m, names) = compile(&desc)?;
         let hydraulics = Hydraulics::compile(&desc).map_err(|e| explain(e, &desc))?;
+        let carrier = Carrier::compile(&desc)?;
         let mut arm = Arm::compiled(m, desc, names, hydraulics);
+        arm.carrier = carrier;
         arm.scan_strokes().map_err(|e| explain(e, arm.description()))?;
         arm.check_mass()?;
         arm.finish_warnings();

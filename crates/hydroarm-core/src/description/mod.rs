@@ -60,6 +60,11 @@ pub struct Description {
     /// (docs/model.md §10); absent: the arm has no hydraulic data.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hydraulics: Option<Circuit>,
+    /// The carrier (undercarriage) the arm stands on, for load charts and
+    /// digging forces (docs/model.md §11); absent: the arm stands on rigid
+    /// ground that never tips.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carrier: Option<Carrier>,
 }
 
 fn default_g() -> f64 {
@@ -358,6 +363,43 @@ pub struct Payload {
     /// Inertia about the tool point, tool link's axes (default zero).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertia: Option<Inertia>,
+}
+
+/// The carrier (undercarriage, docs/model.md §11): the part of the machine
+/// that does not turn with the slew, and the lines it tips about. Its frame
+/// is the ground's: origin at the foot of the slew axis, x forward (slew
+/// angle 0 points the arm plane along +x), y to the left, z up; m, kg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Carrier {
+    /// The carrier's mass (tracks, frame, blade), kg (≥ 0). Everything that
+    /// turns with the slew (the upper carriage, the counterweight) is the
+    /// base's mass.
+    pub mass: f64,
+    /// The carrier's centre of mass (x, y, z), m, in its frame.
+    pub com: [f64; 3],
+    /// The friction coefficient μ between the carrier and the ground, for
+    /// the slipping limit of digging forces; absent: slipping is not a
+    /// limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground_friction: Option<f64>,
+    /// The lines on the ground the machine tips about (ISO 10567: e.g. the
+    /// front and rear idler or sprocket axles, the tracks' centre lines),
+    /// one to eight; the machine stands on the side of each that holds the
+    /// slew axis.
+    pub tipping_lines: Vec<TippingLine>,
+}
+
+/// A tipping line: two points (x, y) on the ground, carrier frame, m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TippingLine {
+    /// Its name (e.g. `"front"`), reported as the limit that binds.
+    pub name: String,
+    /// One point of the line.
+    pub a: [f64; 2],
+    /// Another point of the line.
+    pub b: [f64; 2],
 }
 
 impl Payload {

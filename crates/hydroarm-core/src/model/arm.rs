@@ -10,6 +10,7 @@ use crate::prelude::*;
 use crate::description::{Description, Warning};
 use crate::model::compile::Names;
 use crate::model::hydraulics::Hydraulics;
+use crate::model::carrier::Carrier;
 use crate::model::{FrameRef, Mechanism};
 use alloc::sync::Arc;
 
@@ -43,13 +44,15 @@ pub struct Arm {
     warnings: Vec<Warning>,
     /// The compiled hydraulic data, if the description has them.
     pub(crate) hydraulics: Option<Hydraulics>,
+    /// The compiled carrier, if the description has one.
+    pub(crate) carrier: Option<Carrier>,
 }
 
 impl Arm {
     /// The arm of a compiled model and the description it came from, with
     /// no warnings yet (the build step checks the rest and adds them).
     pub(crate) fn compiled(m: Mechanism, desc: Description, names: Names, hydraulics: Option<Hydraulics>) -> Arm {
-        Arm { m, desc: Arc::new(desc), names: Arc::new(names), warnings: Vec::new(), hydraulics }
+        Arm { m, desc: Arc::new(desc), names: Arc::new(names), warnings: Vec::new(), hydraulics, carrier: None }
     }
 
     /// Adds a warning of the build step.
@@ -88,6 +91,19 @@ impl Arm {
     #[inline]
     pub fn has_hydraulics(&self) -> bool {
         self.hydraulics.is_some()
+    }
+
+    /// Whether the arm stands on a carrier with tipping lines
+    /// (docs/model.md §11.1).
+    #[inline]
+    pub fn has_carrier(&self) -> bool {
+        self.carrier.is_some()
+    }
+
+    /// The names of the carrier's tipping lines, in the description's
+    /// order (empty without a carrier).
+    pub fn tipping_line_names(&self) -> impl ExactSizeIterator<Item = &str> {
+        self.carrier.as_ref().map_or(&[][..], |c| c.lines()).iter().map(|l| l.name.as_str())
     }
 
     /// n, the number of active coordinates: K strokes, plus 1 if the arm

@@ -4,6 +4,7 @@
 //! except the inline ones that errors carry, nothing that allocates.
 
 pub(crate) mod arm;
+pub(crate) mod carrier;
 pub(crate) mod compile;
 pub(crate) mod hydraulics;
 

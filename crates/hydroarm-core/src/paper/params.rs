@@ -436,6 +436,7 @@ impl Params {
             ],
             payload: Payload::default(),
             hydraulics: hyd.map(|h| h.hydraulics),
+            carrier: None,
         }
     }
 }
