@@ -4,6 +4,7 @@
 //!
 //! - [`closure`]: loop closure z(q), its rates and R;
 //! - [`kinematics`]: named points, the tool's pose, Jacobian and rates;
+//! - [`mass`]: the mass and centre of mass of a pose (tipping);
 //! - [`ik`]: inverse kinematics, every branch;
 //! - [`dynamics`]: inverse and forward dynamics, λ, pin forces, energies;
 //! - `rnea`: the recursive Newton–Euler route for arms with local loops;
@@ -20,5 +21,6 @@ pub mod closure;
 pub mod dynamics;
 pub mod ik;
 pub mod kinematics;
+pub mod mass;
 pub(crate) mod rnea;
 pub mod state;
