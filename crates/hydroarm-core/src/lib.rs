@@ -58,12 +58,13 @@ mod model;
 mod pass;
 mod algorithms;
 pub mod hydraulics;
+pub mod charts;
 pub mod integrate;
 pub mod simulate;
 pub mod presets;
 pub mod paper;
 
-pub use algorithms::{check_route, closure, dynamics, ik, kinematics, state};
+pub use algorithms::{check_route, closure, dynamics, ik, kinematics, mass, state};
 
 pub use closure::Closure;
 pub use fixed::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
@@ -76,6 +77,10 @@ pub use hydraulics::rhs::{Command, HState};
 pub use simulate::{ValveSimOptions, ValveSimulation};
 pub use kinematics::Points;
 pub use check_route::{NewtonSolve, Projected};
+pub use charts::capacity::{Capacity, RatedBy};
+pub use charts::digging::{DigLimit, DiggingForce};
+pub use charts::Chamber;
+pub use mass::CenterOfMass;
 pub use model::arm::Arm;
 pub use state::State;
 pub use paper::{AssemblyMode, Params};

@@ -61,6 +61,16 @@ impl Cyl {
         dp / (dp * dp + self.dp_lam * self.dp_lam).sqrt().sqrt()
     }
 
+    /// The axial forces (F_min, F_max) the cylinder holds at rest (N,
+    /// positive extends; docs/model.md §11.3): meter-in (§10.3), the loaded
+    /// chamber at its relief pressure p_rel and the other at the back
+    /// pressure p_r — F_max = p_rel A_A − p_r A_B pushing (cap side A
+    /// loaded), F_min = p_r A_A − p_rel A_B pulling (rod side B loaded).
+    #[inline]
+    pub fn holding_range(&self, p_back: f64) -> (f64, f64) {
+        (p_back * self.area_a - self.relief * self.area_b, self.relief * self.area_a - p_back * self.area_b)
+    }
+
     /// A line's relief valve: the flow to tank at pressure p (m³/s),
     /// opening smoothly (softplus) over a 1 % band at the relief pressure.
     #[inline]
