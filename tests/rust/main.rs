@@ -25,3 +25,4 @@ mod threads;
 mod description_messages;
 mod integrate_shared;
 mod stiffness;
+mod charts;

@@ -5,7 +5,9 @@
 //!
 //! Covered: closure and its residual's largest entry, the rates of z, the kinematics, inverse and forward
 //! dynamics, M̄, energy, λ and pin forces, inverse kinematics (one target,
-//! continuation, a path into a preallocated output), calls that fail (a dead
+//! continuation, a path into a preallocated output), the centre of mass,
+//! lift capacity (at a pose, and at a point with the pitch free) and
+//! digging forces, calls that fail (a dead
 //! point, a stroke out of the assembly domain, NaN, a q of the wrong
 //! length, an unreachable target) and RK45 steps of the arm's forward
 //! dynamics with dense output.
@@ -167,6 +169,17 @@ fn exercise(c: &Case, out: &mut [Coords]) -> f64 {
         sink += arm.pin_forces(q, qd, qdd).unwrap()[0].1[0];
         sink += arm.mass_matrix(q).unwrap()[(0, 0)];
         sink += arm.energy(q, qd).unwrap().total;
+        // Load charts and digging forces (docs/model.md §11).
+        sink += arm.center_of_mass(q).unwrap().mass + arm.capacity_at_pose(q).unwrap().rated;
+        sink += arm.digging_force(q, arm.links() - 1, 1).map(|d| d.force).unwrap_or(0.0);
+    }
+    for (e, (q, _, _)) in c.targets.iter().zip(&c.states).take(3) {
+        // The tool point's distance from the slew axis, its height, its
+        // direction: the lift capacity at that point, the pitch free.
+        let (reach, slew) = if arm.slews() { (e[0].hypot(e[1]), e[1].atan2(e[0])) } else { (e[0].abs(), 0.0) };
+        sink += arm.lift_capacity(reach, e[2], slew, None).map(|c| c.rated).unwrap_or(0.0);
+        sink += arm.lift_capacity(1e3, e[2], slew, None).map(|c| c.rated).unwrap_or(1.0);
+        sink += q[0];
     }
 
     // Inverse kinematics: every target, continuation from another state, a
