@@ -988,6 +988,142 @@ class Arm:
         k = self.links
         return batch_result(packed, errors, lambda p: inverse_dynamics_dict(p, k))
 
+    # ---- load charts and digging forces (docs/model.md §11) ---------------
+
+    @property
+    def carrier(self) -> Optional[Dict[str, Any]]:
+        """The description's ``carrier`` table (mass, centre of mass, ground
+        friction, tipping lines; docs/model.md §11.1) as a new dict, or ``None``
+        for an arm without one (it then never tips)."""
+        return self.description.get("carrier")
+
+    @property
+    def tipping_line_names(self) -> "tuple[str, ...]":
+        """Names of the carrier's tipping lines, description order (empty without a carrier)."""
+        return self._cached("tipping_line_names", lambda: tuple(self._native.tipping_line_names()))
+
+    def center_of_mass(self, q: Any, *, errors: str = "raise") -> Any:
+        """Mass and centre of mass of everything that turns with the slew at q
+        (docs/model.md §11.2): the base (upper carriage), the links, cylinders,
+        linkages and the description's payload; not the carrier.
+
+        Args:
+            q: ``(n,)`` or ``(N, n)``.
+
+        Returns:
+            dict ``{"mass": kg, "com": (3,) m, world}`` (a batch: ``(N,)`` and ``(N, 3)``).
+        """
+        def named(p: np.ndarray) -> Dict[str, Any]:
+            return {"mass": float(p[0]) if p.ndim == 1 else p[:, 0], "com": p[..., 1:4]}
+
+        return batch_result(self._native.center_of_mass(self._q(q, "q"), errors), errors, named)
+
+    def _capacity(self, packed: Any, shape: "tuple[int, ...]", errors: str) -> Any:
+        from .capacity import capacity_dict
+
+        out = batch_result(packed, errors, lambda p: capacity_dict(
+            np.asarray(p), shape, self.n, self.cylinder_names, self.tipping_line_names))
+        return (out[0], out[1].reshape(shape)) if errors == "nan" else out
+
+    def lift_capacity(self, reach: Any, height: Any, *, slew: Any = 0.0, pitch: Any = None,
+                      errors: str = "raise") -> Any:
+        """Lift capacity (ISO 10567) at points of the arm plane (docs/model.md §11.3).
+
+        For the tool point at ``reach`` from the slew axis and ``height`` above the
+        ground, with the plane turned to ``slew`` in the carrier frame (0 over the
+        front, π/2 over the left side), over every inverse-kinematics pose in front
+        of the axis the one with the largest rated capacity; without ``pitch`` an
+        arm of three or more links is free to choose the tool pitch.
+
+        Args:
+            reach, height: m; any shapes that broadcast together (with ``slew``
+                and ``pitch``).
+            slew: rad (a fixed-base arm takes only 0).
+            pitch: rad, the tool pitch (arms of three or more links), or None: free.
+
+        Returns:
+            dict over the broadcast shape S (one point: Python numbers and strings):
+            ``"capacity"`` kg, the rated capacity ``min(0.87·hydraulic, 0.75·tipping)``;
+            ``"hydraulic"`` kg, the largest extra point mass at the tool point every
+            cylinder holds at rest within its relief pressure (meter-in: the loaded
+            chamber at relief, the other at the back pressure; 0 where the arm cannot
+            hold itself); ``"tipping"`` kg, the tipping load (``inf`` without a carrier
+            or where nothing tips); ``"rated_by"`` ``"hydraulic"`` or ``"tipping"``;
+            ``"cylinder"`` (int, -1 none), ``"cylinder_name"`` and ``"chamber"``
+            (``"a"`` cap side, ``"b"`` rod side) whose relief binds the hydraulic
+            capacity; ``"line"`` the tipping line that binds (``""`` none);
+            ``"pitch"`` rad; ``"tool"`` S + (3,) m; ``"q"`` S + (n,). With
+            ``errors="nan"``: ``(dict, status)`` as elsewhere (see :class:`Arm`), a
+            failed point's numbers NaN and names ``""``.
+
+        Raises:
+            UnreachableError: no pose reaches a point (the reason of the nearest).
+            OptionError: reach ≤ 0, a slew for a fixed base, no hydraulic data.
+        """
+        arrays = [as_real_array(reach, "reach"), as_real_array(height, "height"), as_real_array(slew, "slew")]
+        if pitch is not None:
+            arrays.append(as_real_array(pitch, "pitch"))
+        try:
+            b = np.broadcast_arrays(*arrays)
+        except ValueError:
+            raise InputError("reach, height, slew and pitch must broadcast together, got shapes "
+                             + ", ".join(str(a.shape) for a in arrays)) from None
+        shape = b[0].shape
+        # One point as (1,): its error then names no index.
+        cols = [np.ascontiguousarray(a.reshape(1) if a.ndim == 0 else a.reshape(-1, 1)) for a in b]
+        packed = self._native.lift_capacity(cols[0], cols[1], cols[2], cols[3] if pitch is not None else None, errors)
+        return self._capacity(packed, shape, errors)
+
+    def capacity_at_pose(self, q: Any, *, errors: str = "raise") -> Any:
+        """Lift capacity at given poses (docs/model.md §11.3): as :meth:`lift_capacity`,
+        with q ``(n,)`` or ``(N, n)`` instead of points (no inverse kinematics)."""
+        qa = self._q(q, "q")
+        shape = () if qa.ndim == 1 else (qa.shape[0],)
+        return self._capacity(self._native.capacity_at_pose(qa, errors), shape, errors)
+
+    def digging_force(self, q: Any, cylinder: Union[int, str], *, direction: int = 1,
+                      errors: str = "raise") -> Any:
+        """Digging force (ISO 6015) of one cylinder at poses (docs/model.md §11.4).
+
+        Args:
+            q: ``(n,)`` or ``(N, n)``.
+            cylinder: index (0-based) or name of the digging cylinder (an excavator's
+                bucket cylinder: breakout force; its stick cylinder: tearout force).
+            direction: +1 the cylinder extends (cap side at relief), -1 it retracts.
+
+        Returns:
+            dict (a batch: a leading N): ``"hydraulic"`` N, ISO 6015's calculated
+            force: the cylinder's force at relief over the tool point's speed per
+            unit stroke rate, the other strokes locked, weights not counted;
+            ``"force"`` N, the least of that and the limits of the other cylinders
+            holding the reaction (weights counted), tipping and slipping;
+            ``"limit"`` ``"hydraulic"``, ``"holding:<cylinder>"``,
+            ``"tipping:<line>"`` or ``"slipping"``; ``"direction"`` (3,) the unit
+            vector of the force the tool applies to the ground; ``"tool"`` (3,) m.
+
+        Raises:
+            OptionError: an unknown cylinder, a direction other than ±1, no hydraulic
+                data, a pose where the cylinder does not move the tool point.
+        """
+        from .capacity import digging_dict
+
+        names = self.cylinder_names
+        if isinstance(cylinder, str):
+            if cylinder not in names:
+                raise OptionError(f"unknown cylinder {cylinder!r}; this arm has: {', '.join(names)}")
+            k = names.index(cylinder)
+        elif isinstance(cylinder, (int, np.integer)) and not isinstance(cylinder, bool) and 0 <= int(cylinder) < len(names):
+            k = int(cylinder)
+        else:
+            raise OptionError(f"cylinder must be a name or an index in [0, {len(names) - 1}], got {cylinder!r}")
+        if direction not in (1, -1) or isinstance(direction, bool):
+            raise OptionError(f"direction must be +1 (extend) or -1 (retract), got {direction!r}")
+        qa = self._q(q, "q")
+        shape = () if qa.ndim == 1 else (qa.shape[0],)
+        packed = self._native.digging_force(qa, k, int(direction), errors)
+        return batch_result(packed, errors, lambda p: digging_dict(
+            np.asarray(p), shape, names, self.tipping_line_names))
+
     def hydraulic_state(
         self, q: Any, qd: Any, p_a: Any, p_b: Any, p_s: Optional[float] = None
     ) -> np.ndarray:

@@ -603,6 +603,73 @@ impl PyArm {
         self.arm.valve_event_names()
     }
 
+    // ---- load charts and digging forces (docs/model.md §11) -----------
+
+    /// Names of the carrier's tipping lines (empty without a carrier).
+    fn tipping_line_names(&self) -> Vec<String> {
+        self.arm.tipping_line_names().map(str::to_string).collect()
+    }
+
+    /// Mass and centre of mass of the slewing structure: (4,) or (N, 4) =
+    /// [mass, com (3)].
+    #[pyo3(signature = (q, errors=None))]
+    fn center_of_mass<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "center of mass", [(q, "q")], &[4], errors, |a, [q], out| {
+            let c = a.center_of_mass(q)?;
+            out[0] = c.mass;
+            out[1..4].copy_from_slice(c.com.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Lift capacity at poses, packed per `charts::capacity_width`.
+    #[pyo3(signature = (q, errors=None))]
+    fn capacity_at_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "lift capacity", [(q, "q")], &[crate::charts::capacity_width(self.n)], errors, |a, [q], out| {
+            crate::charts::put_capacity(&a.capacity_at_pose(q)?, out);
+            Ok(())
+        })
+    }
+
+    /// Lift capacity at points (reach, height) of the plane turned to
+    /// `slew` (each (1,) or (N, 1); `pitch` the same or None), packed per
+    /// `charts::capacity_width`.
+    #[pyo3(signature = (reach, height, slew, pitch=None, errors=None))]
+    fn lift_capacity<'py>(
+        &self,
+        py: Python<'py>,
+        reach: &Bound<'py, PyAny>,
+        height: &Bound<'py, PyAny>,
+        slew: &Bound<'py, PyAny>,
+        pitch: Option<&Bound<'py, PyAny>>,
+        errors: Option<&str>,
+    ) -> Batch<'py> {
+        let on_error = OnError::parse(errors)?;
+        let mut inputs = vec![Input::new(reach, "reach", 1)?, Input::new(height, "height", 1)?, Input::new(slew, "slew", 1)?];
+        if let Some(p) = pitch {
+            inputs.push(Input::new(p, "pitch", 1)?);
+        }
+        let refs: Vec<&Input<'py>> = inputs.iter().collect();
+        let has_pitch = pitch.is_some();
+        let arm = &self.arm;
+        batch::run(py, "lift capacity", &refs, &[crate::charts::capacity_width(self.n)], on_error, |v, i, out| {
+            let p = has_pitch.then(|| v[3].scalar(i));
+            crate::charts::put_capacity(&arm.lift_capacity(v[0].scalar(i), v[1].scalar(i), v[2].scalar(i), p)?, out);
+            Ok(())
+        })
+    }
+
+    /// Digging force of cylinder `k` (0-based) pushing (`direction` +1) or
+    /// pulling (-1) at its relief pressure, at poses: packed per
+    /// `charts::DIGGING_WIDTH`.
+    #[pyo3(signature = (q, k, direction, errors=None))]
+    fn digging_force<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, k: usize, direction: i32, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "digging force", [(q, "q")], &[crate::charts::DIGGING_WIDTH], errors, |a, [q], out| {
+            crate::charts::put_digging(&a.digging_force(q, k, direction)?, out);
+            Ok(())
+        })
+    }
+
     /// Each cylinder's relief pressure, Pa (empty without hydraulic data).
     fn relief_pressures(&self) -> Vec<f64> {
         crate::hydraulics::relief_pressures(&self.arm)

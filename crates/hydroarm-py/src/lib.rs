@@ -13,6 +13,7 @@
 
 mod arm;
 mod batch;
+mod charts;
 mod errors;
 mod hydraulics;
 mod options;
