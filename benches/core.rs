@@ -318,6 +318,34 @@ fn hydraulics<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
     g.finish();
 }
 
+/// Load charts and digging forces (docs/model.md §11): the capacity at a
+/// pose and the digging force of the last cylinder, per call; for the
+/// excavator also a 100 × 100 load chart (reach 0.5–5.5 m, height −3 to
+/// 3.5 m over the front, the pitch free) on one thread.
+fn charts<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
+    let mut g = c.benchmark_group("charts");
+    let last = p.arm.links() - 1;
+    p.per_call(&mut g, "capacity_at_pose", |arm, s| arm.capacity_at_pose(&s.q));
+    p.per_call(&mut g, "digging_force", |arm, s| arm.digging_force(&s.q, last, 1));
+    if p.name == "compact-excavator" {
+        let arm = &p.arm;
+        let grid: Vec<(f64, f64)> = (0..100).flat_map(|i| (0..100).map(move |j| (0.5 + 5.0 * i as f64 / 99.0, -3.0 + 6.5 * j as f64 / 99.0))).collect();
+        let reached = grid.iter().filter(|(r, h)| arm.lift_capacity(*r, *h, 0.0, None).is_ok()).count();
+        eprintln!("{}: 100 x 100 load chart, {reached} of 10000 points reachable", p.name);
+        g.sample_size(10);
+        g.bench_function(format!("{}/load_chart_100x100", p.name), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for (r, h) in &grid {
+                    sum += arm.lift_capacity(black_box(*r), black_box(*h), 0.0, None).map(|c| c.rated).unwrap_or(0.0);
+                }
+                black_box(sum)
+            })
+        });
+    }
+    g.finish();
+}
+
 /// The spools and the slew torque of a 10 s digging cycle of the compact
 /// excavator (from rest at q = (0, 0.2, 0.25, 0.2)): boom down and stick in
 /// (0–2.5 s), bucket curl (2.5–4 s), boom up (4–6 s), slew 0.5 rad/s² ×
@@ -346,6 +374,7 @@ fn all<M: Measurement>(c: &mut Criterion<M>) {
         integrate(c, &p);
         simulation(c, &p);
         hydraulics(c, &p);
+        charts(c, &p);
         if name == "my-hoan-2019" {
             batch(c, &p);
         }
