@@ -1075,8 +1075,18 @@ class Arm:
         return self._capacity(packed, shape, errors)
 
     def capacity_at_pose(self, q: Any, *, errors: str = "raise") -> Any:
-        """Lift capacity at given poses (docs/model.md §11.3): as :meth:`lift_capacity`,
-        with q ``(n,)`` or ``(N, n)`` instead of points (no inverse kinematics)."""
+        """Lift capacity at given poses (docs/model.md §11.3), no inverse kinematics.
+
+        Args:
+            q: ``(n,)`` or ``(N, n)``.
+
+        Returns:
+            the dict of :meth:`lift_capacity`, over ``()`` (one pose) or ``(N,)``.
+
+        Raises:
+            OptionError: no hydraulic data. ClosureError, DeadPointError,
+                InputError: as :meth:`gravity`.
+        """
         qa = self._q(q, "q")
         shape = () if qa.ndim == 1 else (qa.shape[0],)
         return self._capacity(self._native.capacity_at_pose(qa, errors), shape, errors)
