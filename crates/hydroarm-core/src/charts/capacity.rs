@@ -3,6 +3,8 @@
 //! each cylinder's relief pressure and, with a carrier, by tipping; and the
 //! same at a point of the arm plane, over the poses that reach it.
 
+#[cfg(not(feature = "std"))]
+use crate::prelude::Float;
 use crate::charts::limits::{hydraulic_data, hydraulic_max, tipping_max, weight_moment, Chamber};
 use crate::error::{check_finite, Error, Result, Unreachable};
 use crate::fixed::{AsCoords, Coords, MAX_LINKS};

@@ -4,8 +4,6 @@
 //! overturning moment O(s) = O₀ + s O₁ must stay ≤ 0. Each limit is solved
 //! for the largest s ≥ 0 exactly, with no search.
 
-#[cfg(not(feature = "std"))]
-use crate::prelude::Float;
 use crate::error::{Error, Result};
 use crate::model::arm::Arm;
 use crate::model::carrier::{Carrier, Line};
