@@ -9,6 +9,8 @@
     hydroarm hydraulics --out DIR [--trajectory T.csv]
                                                pressures, flows and power along a trajectory (hydraulics.csv,
                                                summary.csv, summary.md, hydraulics.png)
+    hydroarm chart --out DIR                   load charts (ISO 10567), digging forces (ISO 6015), force,
+                                               pressure and pin-load maps (CSVs, PNGs, report.md)
     hydroarm params                            print the arm (flat parameters or --as-description)
     hydroarm --version
 
@@ -933,6 +935,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--no-figure", action="store_true", help="no hydraulics.png")
     quiet(sp, "print nothing")
     sp.set_defaults(func=cmd_hydraulics)
+
+    from .cli_chart import add_parser as add_chart_parser  # here: cli_chart imports this module's helpers
+
+    add_chart_parser(sub, out_dir, quiet)
 
     sp = sub.add_parser("params", help="print the arm (a template for --arm FILE)",
                         description="Prints the arm as TOML (or JSON): its flat parameters where it has them (the "
