@@ -209,10 +209,13 @@ def write_digging_figure(curves: Sequence[DiggingCurve], path: str, *, dpi: int 
 def _map_grid(plt: Any, count: int, title: str) -> Tuple[Any, np.ndarray]:
     cols = min(count, 3 if count > 4 else 2 if count > 1 else 1)
     rows = int(math.ceil(count / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 4.6 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 4.4 * rows + 0.5), squeeze=False)
     for ax in axes.ravel()[count:]:
         ax.set_visible(False)
     fig.suptitle(title, fontsize=10)
+    # a fixed layout: tight_layout would draw every panel twice
+    fig.subplots_adjust(left=0.07 if cols > 1 else 0.12, right=0.97, bottom=0.45 / (4.4 * rows + 0.5) + 0.05,
+                        top=1 - 0.5 / (4.4 * rows + 0.5) - 0.02, wspace=0.3, hspace=0.3)
     return fig, axes.ravel()
 
 
@@ -259,7 +262,6 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
     for j, c in enumerate(fm.cylinders):
         _map_panel(fig, axes[j], fm, fm.force[..., j] / 1e3, "kN", f"{c} force (kN, + pushes)", cmap="RdBu_r",
                    symmetric=True)
-    fig.tight_layout()
     paths.append(os.path.join(out_dir, MAP_FIGURES["force"]))
     fig.savefig(paths[-1], dpi=dpi)
     plt.close(fig)
@@ -271,7 +273,6 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
             which = "A" if np.all(side[fm.reachable] == "A") else "B" if np.all(side[fm.reachable] == "B") else "A/B"
             _map_panel(fig, axes[j], fm, fm.p_loaded[..., j] / 1e6, "MPa", f"{c}: loaded chamber ({which}) pressure",
                        cmap="magma_r", lines=[(fm.relief[j] / 1e6, f"relief {fm.relief[j] / 1e6:g} MPa")])
-        fig.tight_layout()
         paths.append(os.path.join(out_dir, MAP_FIGURES["pressure"]))
         fig.savefig(paths[-1], dpi=dpi)
         plt.close(fig)
@@ -279,7 +280,6 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
     fig, axes = _map_grid(plt, len(fm.pins), f"Pin loads (magnitude): {head}")
     for ax, p in zip(axes, fm.pins):
         _map_panel(fig, ax, fm, fm.pin_load[p] / 1e3, "kN", f"pin {p} (kN)", cmap="viridis")
-    fig.tight_layout()
     paths.append(os.path.join(out_dir, MAP_FIGURES["pins"]))
     fig.savefig(paths[-1], dpi=dpi)
     plt.close(fig)
@@ -288,7 +288,6 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
     for t, name in enumerate(fm.triangles):
         _map_panel(fig, axes[t], fm, np.degrees(np.abs(fm.mu[..., t])), "degrees", f"{name}: |μ| (°)",
                    cmap="viridis", lines=[(90.0, "90°")])
-    fig.tight_layout()
     paths.append(os.path.join(out_dir, MAP_FIGURES["mu"]))
     fig.savefig(paths[-1], dpi=dpi)
     plt.close(fig)
