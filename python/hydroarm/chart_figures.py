@@ -78,9 +78,14 @@ def _binding_categories(labels: np.ndarray) -> List[str]:
     return sorted(seen, key=lambda s: (s.startswith("tipping"), s))
 
 
+_TIP_STYLES = (("0.80", ".."), ("0.70", "oo"), ("0.88", "++"), ("0.62", "**"))
+
+
 def _category_style(label: str, cylinders: Sequence[str]) -> Dict[str, Any]:
     if label.startswith("tipping:"):
-        return dict(color="0.78", hatch="..")
+        # a grey and a hatch per tipping line, fixed by its name
+        i = sum(map(ord, label)) % len(_TIP_STYLES)
+        return dict(color=_TIP_STYLES[i][0], hatch=_TIP_STYLES[i][1])
     name, _, chamber = label.rpartition(" ")
     if name in cylinders:
         return dict(color=_CYL_COLOURS[list(cylinders).index(name) % len(_CYL_COLOURS)], hatch=_HATCH.get(chamber, "xx"))
@@ -149,7 +154,7 @@ def write_load_chart_figure(chart: LoadChart, path: str, *, dpi: int = _DPI) -> 
     vmax = max((float(np.nanmax(chart.results[n]["capacity"])) for n in names
                 if np.any(np.isfinite(chart.results[n]["capacity"]))), default=0.0)
     unit = _mass_unit(vmax)
-    fig, axes = plt.subplots(1, len(names), figsize=(6.0 * len(names), 6.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(names), figsize=(5.0 * len(names) + 0.6, 6.6), squeeze=False)
     handles: Dict[str, Any] = {}
     for ax, name in zip(axes[0], names):
         for h in _load_panel(plt, ax, chart, name, unit, vmax):

@@ -365,6 +365,47 @@ def test_tipping_moment_is_zero_at_the_tipping_load(slew):
     assert checked >= 3
 
 
+def tipping_load(a, q, carrier):
+    """The tipping load (kg) at pose q from the moment sums here: per line the
+    payload that zeroes the stabilising moment, the least over the lines the
+    payload tips the machine about (inf if none)."""
+    base = tipping_moments(a, q, 0.0, carrier)
+    unit = tipping_moments(a, q, 1.0, carrier)
+    best = math.inf
+    for name, (m0, _) in base.items():
+        dm = unit[name][0] - m0
+        if dm < 0:
+            best = min(best, max(-m0 / dm, 0.0))
+    return best
+
+
+@needs_native
+def test_free_pitch_capacity_is_the_best_of_a_pitch_sweep():
+    # the free pitch's rated capacity is at least that of every pitch of a sweep
+    # done here: ik per pitch, the hydraulic capacity by bisection, the tipping
+    # load by the moment sums (the sweep is coarse: it may only fall short)
+    a = preset(EXC)
+    carrier = a.carrier
+    reach, height = np.array([1.6, 2.6]), np.array([-0.8, 0.8])
+    res = charts._unpack(a.lift_capacity(reach[None, :], height[:, None], errors="nan"))[0]
+    cap = np.asarray(res["capacity"], dtype=float)
+    for i, h in enumerate(height):
+        for j, r in enumerate(reach):
+            best = 0.0
+            for p in np.linspace(-math.pi, math.pi, 25, endpoint=False):
+                for s in a.ik([r, 0.0, h], p, errors="nan")[0]:
+                    if math.cos(s[0]) <= 0:
+                        continue
+                    try:
+                        tip = tipping_load(a, s, carrier)
+                        rated = min(0.87 * bisect_capacity(a, s, tol=1e-7), 0.75 * tip)
+                    except hydroarm.HydroarmError:
+                        continue  # a pose inside the dead-point margin
+                    best = max(best, rated)
+            assert best > 0, (r, h)
+            assert cap[i, j] >= best * (1 - 1e-6), (r, h, cap[i, j], best)
+
+
 # ------------------------------------------------------------ digging forces
 
 @needs_native
@@ -434,6 +475,28 @@ def test_chart_command_digging_and_no_figures(tmp_path):
     assert header[0] == "stroke_m" and "hydraulic_N" in header and "limit" in header
     assert len(rows) == 5
     assert not any(p.suffix == ".png" for p in out.iterdir())
+
+
+def test_progress_bar_only_on_a_terminal():
+    import io
+
+    from hydroarm.cli_chart import _Progress
+
+    pytest.importorskip("tqdm")
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    off, on = io.StringIO(), Tty()
+    for stream in (off, on):
+        bar = _Progress(stream, 10, quiet=False)
+        bar(10)
+        bar.close()
+    assert off.getvalue() == "" and "hydroarm chart" in on.getvalue() and "/10" in on.getvalue()
+    quiet = Tty()
+    _Progress(quiet, 10, quiet=True).close()
+    assert quiet.getvalue() == ""
 
 
 def test_chart_command_refuses_a_pitch_for_two_links(tmp_path):
