@@ -84,7 +84,9 @@ _TIP_STYLES = (("0.80", ".."), ("0.70", "oo"), ("0.88", "++"), ("0.62", "**"))
 def _category_style(label: str, cylinders: Sequence[str]) -> Dict[str, Any]:
     if label.startswith("tipping:"):
         # a grey and a hatch per tipping line, fixed by its name
-        i = sum(map(ord, label)) % len(_TIP_STYLES)
+        line = label.split(":", 1)[1]
+        known = ("front", "rear", "left", "right")
+        i = known.index(line) if line in known else sum(map(ord, line)) % len(_TIP_STYLES)
         return dict(color=_TIP_STYLES[i][0], hatch=_TIP_STYLES[i][1])
     name, _, chamber = label.rpartition(" ")
     if name in cylinders:
