@@ -30,6 +30,7 @@ from .workspace import Workspace, stroke_box, workspace as _workspace
 
 __all__ = [
     "SLEWS",
+    "carrier_of",
     "ForceMap",
     "LoadChart",
     "DiggingCurve",
@@ -51,6 +52,13 @@ _PITCH_SWEEP = 48
 _PITCH_ROUNDS = 6
 
 Progress = Optional[Callable[[int], Any]]
+
+
+def carrier_of(arm: Any) -> Optional[Dict[str, Any]]:
+    """The arm's carrier (the description's ``[carrier]``: mass, com, tipping
+    lines, ground friction) as ``Arm.carrier`` gives it, or ``None``."""
+    c = getattr(arm, "carrier", None)
+    return c() if callable(c) else c
 
 
 def _option_error(name: str, value: Any, message: str) -> OptionError:
@@ -423,7 +431,7 @@ def load_chart(arm: Any, reach: Any, height: Any, *, slews: Optional[Dict[str, f
                 progress(len(R1))
         results[name] = {k: np.stack([r[k] for r in rows]) for k in rows[0]}
     return LoadChart(arm_name=arm.name, reach=R1, height=H1, pitch=pitch, slews=dict(slews), results=results,
-                     cylinders=tuple(arm.cylinder_names), has_carrier=arm.carrier is not None,
+                     cylinders=tuple(arm.cylinder_names), has_carrier=carrier_of(arm) is not None,
                      boundary=_plane(arm, workspace)[2])
 
 

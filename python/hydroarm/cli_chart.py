@@ -256,6 +256,7 @@ def write_report(path: str, arm: Any, chart: Any, tables: Dict[str, Any], curves
     """Writes ``report.md``: what was computed, the definitions (ISO 10567,
     ISO 6015 as implemented), the assumptions, the maxima and binding limits,
     a manufacturer's table per chart, and the files."""
+    from . import charts
     from .chart_figures import DIGGING_FIGURE, LOAD_CHART_FIGURE, MAP_FIGURES
 
     L: List[str] = []
@@ -272,7 +273,7 @@ def write_report(path: str, arm: Any, chart: Any, tables: Dict[str, Any], curves
     pitch = ("free: at each point the pitch that maximises the rated capacity (load chart) and the one that puts "
              "the strokes nearest mid-travel (maps)" if chart.pitch is None else f"fixed at {chart.pitch:g} rad")
     add(f"- Tool pitch: {pitch}.")
-    carrier = arm.carrier
+    carrier = charts.carrier_of(arm)
     if carrier is None:
         add("- Carrier: none in the description, so tipping is not a limit (tipping load ∞): the rated capacity is "
             "87 % of the hydraulic capacity.")

@@ -345,7 +345,7 @@ def tipping_moments(a, q, payload, carrier):
 @pytest.mark.parametrize("slew", [0.0, math.pi / 2])
 def test_tipping_moment_is_zero_at_the_tipping_load(slew):
     a = preset(EXC)
-    carrier = a.carrier
+    carrier = charts.carrier_of(a)
     assert carrier is not None and carrier["tipping_lines"]
     reach, height = grid_of(a, 5)
     res = charts._unpack(a.lift_capacity(reach[None, :], height[:, None], slew=slew, errors="nan"))[0]
@@ -385,7 +385,7 @@ def test_free_pitch_capacity_is_the_best_of_a_pitch_sweep():
     # done here: ik per pitch, the hydraulic capacity by bisection, the tipping
     # load by the moment sums (the sweep is coarse: it may only fall short)
     a = preset(EXC)
-    carrier = a.carrier
+    carrier = charts.carrier_of(a)
     reach, height = np.array([1.6, 2.6]), np.array([-0.8, 0.8])
     res = charts._unpack(a.lift_capacity(reach[None, :], height[:, None], errors="nan"))[0]
     cap = np.asarray(res["capacity"], dtype=float)
