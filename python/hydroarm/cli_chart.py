@@ -138,15 +138,15 @@ def cmd_chart(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     choice = _load_arm(args)
     arm = choice.arm
     _out_dir(args.out)
-    if not args.no_figures:
-        from .figures import require_matplotlib
-
-        require_matplotlib()
     if not arm.has_hydraulics:
         raise CliError(f"{arm.name} has no hydraulic data (a [hydraulics] circuit and every cylinder's "
                        "[links.cylinder.hydraulics]; docs/model.md §10.1): a load chart needs the relief pressures")
     if args.pitch is not None and arm.links < 3:
         raise CliError(f"--pitch: {arm.name} has {arm.links} links; its tool pitch follows from the tool point")
+    if not args.no_figures:
+        from .figures import require_matplotlib
+
+        require_matplotlib()
     digging = args.digging == "yes" or (args.digging == "auto" and _has_bucket(arm))
     ws = workspace(arm)
     side = 1.0 if ws.extremes["max_reach"]["x"] >= 0 else -1.0

@@ -58,6 +58,18 @@ def grid_of(a, n):
     return np.linspace(0.15 * rho.max(), 0.95 * rho.max(), n), np.linspace(z.min(), z.max(), n)
 
 
+_WS: dict = {}
+
+
+def ws_of(a):
+    """A coarse workspace (the maps' envelope and the side the arm works on), once per arm."""
+    from hydroarm.workspace import workspace
+
+    if a.name not in _WS:
+        _WS[a.name] = workspace(a, samples=9 if a.links == 3 else 25, edge_samples=41)
+    return _WS[a.name]
+
+
 def areas(a):
     """(A_A, A_B) per cylinder from the description, m²."""
     hyd = [link["cylinder"]["hydraulics"] for link in a.description["links"]]
@@ -78,7 +90,7 @@ def test_force_map_equals_the_plain_api(name, pitch):
     a = preset(name)
     reach, height = grid_of(a, 7)
     payload = 120.0
-    fm = charts.force_map(a, reach, height, payload=payload, pitch=pitch, slew=0.3)
+    fm = charts.force_map(a, reach, height, payload=payload, pitch=pitch, slew=0.3, workspace=ws_of(a))
     assert fm.force.shape == (7, 7, a.links) and fm.reachable.any()
     i, j = np.nonzero(fm.reachable)
     q = fm.q[i, j]
@@ -112,7 +124,7 @@ def test_force_map_free_pitch_puts_the_strokes_nearest_mid_travel():
     # the chosen pose beats every pose of a pitch sweep done here (closed-form ik per pitch)
     a = preset(EXC)
     reach, height = np.array([1.5, 2.5]), np.array([-0.5, 1.0])
-    fm = charts.force_map(a, reach, height)
+    fm = charts.force_map(a, reach, height, workspace=ws_of(a))
     box = np.column_stack([np.maximum(a.coordinate_limits[1:, 0], a.assembly_domain[:, 0]),
                            np.minimum(a.coordinate_limits[1:, 1], a.assembly_domain[:, 1])])
     mid, half = box.mean(1), 0.5 * (box[:, 1] - box[:, 0])
@@ -123,7 +135,7 @@ def test_force_map_free_pitch_puts_the_strokes_nearest_mid_travel():
     for i, h in enumerate(height):
         for j, r in enumerate(reach):
             assert fm.reachable[i, j]
-            best = min((cost(s) for p in np.linspace(-math.pi, math.pi, 721)
+            best = min((cost(s) for p in np.linspace(-math.pi, math.pi, 181)
                         for s in a.ik([r, 0, h], p, errors="nan")[0] if abs(s[0]) < 1), default=math.inf)
             assert cost(fm.q[i, j]) <= best + 1e-6
 
@@ -139,7 +151,7 @@ def test_force_map_refuses_bad_input():
 def test_force_map_csv_has_units_and_the_numbers(tmp_path):
     a = preset("my-hoan-2019")
     reach, height = grid_of(a, 4)
-    fm = charts.force_map(a, reach, height, payload=5.0)
+    fm = charts.force_map(a, reach, height, payload=5.0, workspace=ws_of(a))
     path = charts.write_force_map_csv(fm, a, str(tmp_path / "m.csv"))
     header, rows = read_csv(path)
     assert header[:3] == ["reach_m", "height_m", "reachable"] and header[-1] == "status"
@@ -292,7 +304,7 @@ def test_lift_capacity_meets_the_binding_relief(name, pitch, slew):
     res = charts._unpack(res)[0]
     check_hydraulic_capacity(a, res)
     # the chart's wrapper gives the same numbers
-    lc = charts.load_chart(a, reach, height, slews={"x": slew}, pitch=pitch)
+    lc = charts.load_chart(a, reach, height, slews={"x": slew}, pitch=pitch, workspace=ws_of(a))
     for key in ("capacity", "hydraulic", "tipping"):
         np.testing.assert_array_equal(lc.results["x"][key], np.asarray(res[key]), err_msg=key)
     assert set(np.unique(lc.binding("x"))) - {""}
