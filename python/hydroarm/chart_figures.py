@@ -61,10 +61,10 @@ def _frame(ax: Any, boundary: np.ndarray, reach: np.ndarray, height: np.ndarray)
 
 
 def _mass_unit(vmax: float) -> Tuple[float, str]:
-    return (1e-3, "t") if vmax >= 2000 else (1.0, "kg")
+    return (1e-3, "t") if vmax >= 5000 else (1.0, "kg")
 
 
-def _nice_levels(vmax: float, count: int = 8) -> np.ndarray:
+def _nice_levels(vmax: float, count: int = 10) -> np.ndarray:
     if not (vmax > 0 and math.isfinite(vmax)):
         return np.array([0.0, 1.0])
     raw = vmax / count
@@ -153,8 +153,11 @@ def write_load_chart_figure(chart: LoadChart, path: str, *, dpi: int = _DPI) -> 
     plt = require_matplotlib()
     _style(plt)
     names = list(chart.results)
-    vmax = max((float(np.nanmax(chart.results[n]["capacity"])) for n in names
-                if np.any(np.isfinite(chart.results[n]["capacity"]))), default=0.0)
+    # the contour levels span most of the chart: the 95th percentile (the
+    # capacity grows without bound towards the slew axis on some arms)
+    finite = np.concatenate([np.asarray(chart.results[n]["capacity"], dtype=float).ravel() for n in names])
+    finite = finite[np.isfinite(finite) & (finite > 0)]
+    vmax = float(np.percentile(finite, 95)) if finite.size else 0.0
     unit = _mass_unit(vmax)
     fig, axes = plt.subplots(1, len(names), figsize=(5.0 * len(names) + 0.6, 6.6), squeeze=False)
     handles: Dict[str, Any] = {}
