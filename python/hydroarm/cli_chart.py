@@ -51,7 +51,7 @@ def add_parser(sub: Any, out_dir: Any, quiet: Any) -> None:
     sp = sub.add_parser(
         "chart", help="load charts (ISO 10567), digging forces (ISO 6015), force/pressure/pin-load maps",
         description="Over a reach x height grid of the arm's plane (spanning its workspace): the lift capacity "
-        "over the front and over the side (rated = min(87 %% hydraulic, 75 %% tipping), ISO 10567) and what "
+        "over the front and over the side (rated = min(87 % hydraulic, 75 % tipping), ISO 10567) and what "
         "binds it; for an arm with a bucket the bucket's breakout and the stick's tearout force over their "
         "strokes at relief (ISO 6015); the holding forces, chamber pressures, pin loads and transmission "
         "angles at rest with --payload. Writes load_chart_front.csv, load_chart_side.csv, load_table_*.csv, "
