@@ -95,7 +95,7 @@ class ForceMap:
     Attributes:
         arm_name: the arm's name.
         reach, height: ``(R,)``, ``(H,)`` the grid's axes, m.
-        slew: the arm plane's slew angle, rad.
+        slew: the direction of the tool point from the slew axis, rad.
         payload: the payload at the tool point, kg.
         pitch: the tool pitch asked for (rad), or ``None`` (free; see :func:`force_map`).
         cylinders, pins, triangles: the names along the trailing axes of the
@@ -150,11 +150,18 @@ def _side(arm: Any, ws: Workspace) -> float:
 
 
 def _targets(arm: Any, R: np.ndarray, H: np.ndarray, slew: float, side: float) -> np.ndarray:
-    """World targets (N, 3) of plane points (ρ = side · reach, h) with the plane at the slew angle."""
-    rho = side * R
+    """World targets (N, 3): the tool point at ``reach`` from the slew axis in
+    the direction ``slew`` (a fixed base: along x on the arm's side), at ``height``."""
     if arm.slews:
-        return np.column_stack([rho * math.cos(slew), rho * math.sin(slew), H])
-    return np.column_stack([rho, np.zeros_like(R), H])
+        return np.column_stack([R * math.cos(slew), R * math.sin(slew), H])
+    return np.column_stack([side * R, np.zeros_like(R), H])
+
+
+def _plane_angle(arm: Any, slew: float, side: float) -> float:
+    """The arm plane's slew angle that puts the tool point in the direction
+    ``slew``: the same for an arm that works in front of its slew axis, turned
+    half round for one that works behind it."""
+    return slew if side > 0 else slew + math.pi
 
 
 def _mid(arm: Any, slew: float) -> np.ndarray:
@@ -177,8 +184,8 @@ def _stroke_cost(arm: Any, Q: np.ndarray) -> np.ndarray:
 
 def _solve(arm: Any, T: np.ndarray, pitch: Any, slew: float) -> Tuple[np.ndarray, np.ndarray]:
     """The IK solution nearest mid-travel (:meth:`hydroarm.Arm.ik_near`) of
-    each target, kept if its plane is at the slew angle (not turned half
-    round): ``(q (N, n), cost (N,))``, NaN / inf where there is none."""
+    each target, kept if its plane is at the slew angle ``slew`` (not turned
+    half round): ``(q (N, n), cost (N,))``, NaN / inf where there is none."""
     q, _ = arm.ik_near(T, _mid(arm, slew), pitch, errors="nan")
     q = np.asarray(q, dtype=float).reshape(len(T), arm.n)
     if arm.slews:
@@ -190,6 +197,7 @@ def _poses(arm: Any, R: np.ndarray, H: np.ndarray, slew: float, pitch: Optional[
            side: float) -> np.ndarray:
     """One pose per plane point (N, n), NaN where none (see :func:`force_map`)."""
     T = _targets(arm, R, H, slew, side)
+    slew = _plane_angle(arm, slew, side)
     if pitch is not None or arm.links != 3:
         return _solve(arm, T, pitch, slew)[0]
     # three links, pitch free: the closed form over a sweep of pitches, then
@@ -225,16 +233,21 @@ def force_map(arm: Any, reach: Any, height: Any, *, payload: float = 0.0, slew: 
     (q̇ = q̈ = 0) with ``payload`` kg at the tool point.
 
     The pose at each point: the IK solution nearest mid-travel
-    (:meth:`hydroarm.Arm.ik_near` from every stroke at mid-travel, the slew at
-    ``slew``) with the tool point at ``reach`` from the slew axis on the side
-    the arm works on (in front, ρ > 0, for the excavator and the crane;
-    behind, ρ < 0, for the paper's arm, whose tool is behind its column) and
-    its plane at ``slew``. With ``pitch`` the tool pitch is fixed; without
-    it (``None``), for three links, the pitch is free and chosen to put the
-    strokes nearest mid-travel (the least Σ ((d − mid) / half-travel)²): a
-    sweep of 48 pitches over (−π, π] in closed form, then a pattern search of
-    6 halvings (to 0.12°). For one or two links the pitch follows from the
-    point; four or more links take damped least squares from mid-travel.
+    (:meth:`hydroarm.Arm.ik_near` from every stroke at mid-travel) with the
+    tool point at ``reach`` from the slew axis in the direction ``slew`` (as
+    ``Arm.lift_capacity``'s: 0 over the front of the carrier, π/2 over its
+    left side), at ``height``. The arm's plane is at ``slew`` for an arm that
+    works in front of its slew axis (the excavator, the crane) and turned
+    half round for one that works behind it (the paper's arm, whose tool is
+    behind its column: over slew 0 its plane would be at π, outside its slew
+    limits, so that map is empty; take ``slew=math.pi``).
+
+    With ``pitch`` the tool pitch is fixed; without it (``None``), for three
+    links, the pitch is free and chosen to put the strokes nearest mid-travel
+    (the least Σ ((d − mid) / half-travel)²): a sweep of 48 pitches over
+    (−π, π] in closed form, then a pattern search of 6 halvings (to 0.12°).
+    For one or two links the pitch follows from the point; four or more
+    links take damped least squares from mid-travel.
 
     The forces are :meth:`hydroarm.Arm.hydraulic_inverse_dynamics` at
     ``(q, 0, 0)`` of ``arm.with_payload(payload)`` (its ``force`` is then the
@@ -247,7 +260,8 @@ def force_map(arm: Any, reach: Any, height: Any, *, payload: float = 0.0, slew: 
         reach: ``(R,)`` m, distances from the slew axis (> 0 in front).
         height: ``(H,)`` m.
         payload: kg (≥ 0), replacing any payload of the description.
-        slew: the plane's slew angle, rad (ignored by a fixed-base arm).
+        slew: the direction of the tool point from the slew axis, rad
+            (ignored by a fixed-base arm).
         pitch: the tool pitch, rad (three or more links), or ``None``.
         workspace: the :func:`hydroarm.workspace.workspace` of the arm, if
             already computed (for ``boundary``).
@@ -332,7 +346,9 @@ class LoadChart:
             arrays ``(H, R)`` (``q`` ``(H, R, n)``): ``capacity`` (rated,
             ISO 10567: min(0.87 hydraulic, 0.75 tipping)), ``hydraulic``,
             ``tipping`` (kg), ``rated_by``, ``cylinder`` (index, −1 none),
-            ``chamber``, ``line``, ``pitch``, ``q``, ``error``.
+            ``chamber`` (``"a"`` cap side, ``"b"`` rod side), ``line``,
+            ``pitch``, ``q``, and ``error`` (``""`` or the error's class
+            name where the point failed: out of reach).
         cylinders: the cylinders' names (``cylinder``'s indices).
         has_carrier: whether the arm has a carrier (tipping is a limit).
         boundary: ``(B, 2)`` the workspace envelope in the plane, m.
@@ -376,6 +392,7 @@ def binding_labels(res: Dict[str, np.ndarray], cylinders: Sequence[str]) -> np.n
     chamber = np.asarray(res["chamber"]).astype(str)
     line = np.asarray(res["line"]).astype(str)
     names = np.array(list(cylinders) + [""], dtype=object)
+    chamber = np.char.upper(chamber)  # the label says A (cap side) or B (rod side)
     hyd = np.where(cyl >= 0, names[np.where(cyl >= 0, cyl, len(cylinders))] + " " + chamber.astype(object),
                    "hydraulic")
     out = np.where(rated == "tipping", "tipping:" + line.astype(object), hyd)
@@ -424,9 +441,12 @@ def load_chart(arm: Any, reach: Any, height: Any, *, slews: Optional[Dict[str, f
     for name, s in slews.items():
         rows: List[Dict[str, np.ndarray]] = []
         for h in H1:  # by rows of the grid, for the progress bar
-            res, _ = _unpack(arm.lift_capacity(R1, np.full_like(R1, h), slew=float(s), pitch=pitch,
-                                               errors="nan"))
-            rows.append({k: np.asarray(v) for k, v in res.items()})
+            res, status = _unpack(arm.lift_capacity(R1, np.full_like(R1, h), slew=float(s), pitch=pitch,
+                                                    errors="nan"))
+            row = {k: np.asarray(v) for k, v in res.items()}
+            if status is not None:
+                row["error"] = np.asarray(status).astype(str)
+            rows.append(row)
             if progress is not None:
                 progress(len(R1))
         results[name] = {k: np.stack([r[k] for r in rows]) for k in rows[0]}

@@ -151,7 +151,11 @@ def cmd_chart(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     ws = workspace(arm)
     side = 1.0 if ws.extremes["max_reach"]["x"] >= 0 else -1.0
     reach, height = grid_axes(ws.boundary * np.array([side, 1.0]), args.grid)
-    slews = dict(charts.SLEWS) if arm.slews else {"front": 0.0}
+    # over the front and the side; an arm that works behind its slew axis (the
+    # paper's) over the rear and the side, the directions its slew limits reach
+    slews = ({"front": 0.0, "side": math.pi / 2} if side > 0 else {"rear": math.pi, "side": math.pi / 2}) \
+        if arm.slews else {"front": 0.0}
+    map_slew = 0.0 if side > 0 else math.pi
     n_points = args.grid * args.grid
     bar = _Progress(stderr, n_points * (len(slews) + 1) + (2 * args.samples if digging else 0), args.quiet)
     try:
@@ -165,8 +169,8 @@ def cmd_chart(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
             bar.stage("digging forces")
             curves = charts.digging_curves(arm, samples=args.samples, progress=bar)
         bar.stage("maps")
-        fm = charts.force_map(arm, reach, height, payload=args.payload, pitch=args.pitch, workspace=ws,
-                              progress=bar)
+        fm = charts.force_map(arm, reach, height, payload=args.payload, slew=map_slew, pitch=args.pitch,
+                              workspace=ws, progress=bar)
     finally:
         bar.close()
     t_compute = time.perf_counter() - t_start

@@ -90,16 +90,17 @@ def test_force_map_equals_the_plain_api(name, pitch):
     a = preset(name)
     reach, height = grid_of(a, 7)
     payload = 120.0
-    fm = charts.force_map(a, reach, height, payload=payload, pitch=pitch, slew=0.3, workspace=ws_of(a))
-    assert fm.force.shape == (7, 7, a.links) and fm.reachable.any()
+    # the tool point's direction from the slew axis; the paper's arm works behind its column
+    slew = 0.3 + (math.pi if name == "my-hoan-2019" else 0.0)
+    fm = charts.force_map(a, reach, height, payload=payload, pitch=pitch, slew=slew, workspace=ws_of(a))
+    assert fm.force.shape == (7, 7, a.links) and fm.reachable.sum() >= 5
     i, j = np.nonzero(fm.reachable)
     q = fm.q[i, j]
-    # the pose puts the tool point on the grid, in the plane at the slew, on the arm's side of the axis
+    # the pose puts the tool point on the grid, in the direction slew
     E = a.fk(q)
-    rho = E[:, 0] * math.cos(0.3) + E[:, 1] * math.sin(0.3)
-    np.testing.assert_allclose(np.abs(rho), reach[j], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(E[:, 0], reach[j] * math.cos(slew), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(E[:, 1], reach[j] * math.sin(slew), rtol=0, atol=1e-9)
     np.testing.assert_allclose(E[:, 2], height[i], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(E[:, 0] * math.sin(0.3) - E[:, 1] * math.cos(0.3), 0, atol=1e-9)
     if pitch is not None:
         np.testing.assert_allclose(a.tool_pitch(q), pitch, atol=1e-9)
     lim = a.coordinate_limits
@@ -151,7 +152,7 @@ def test_force_map_refuses_bad_input():
 def test_force_map_csv_has_units_and_the_numbers(tmp_path):
     a = preset("my-hoan-2019")
     reach, height = grid_of(a, 4)
-    fm = charts.force_map(a, reach, height, payload=5.0, workspace=ws_of(a))
+    fm = charts.force_map(a, reach, height, payload=5.0, slew=math.pi, workspace=ws_of(a))
     path = charts.write_force_map_csv(fm, a, str(tmp_path / "m.csv"))
     header, rows = read_csv(path)
     assert header[:3] == ["reach_m", "height_m", "reachable"] and header[-1] == "status"
@@ -262,13 +263,13 @@ def check_hydraulic_capacity(a, res):
             # clamped at 0: the binding chamber is at or over its relief with no payload
             # (the arm cannot hold itself there), or no relief binds (a stroke or dead-point limit)
             if j >= 0:
-                p = h["p_a"][j] if c == "A" else h["p_b"][j]
+                p = h["p_a"][j] if c == "a" else h["p_b"][j]
                 assert p >= relief[j] * (1 - REL), (qi, j, c, p)
             continue
         assert np.all(h["p_loaded"] <= relief * (1 + REL)), (qi, m, h["p_loaded"])
         assert j >= 0, (qi, m)  # a positive capacity is bound by a relief
-        p = h["p_a"][j] if c == "A" else h["p_b"][j]
-        assert h["loaded_chamber"][j] == c.lower()
+        p = h["p_a"][j] if c == "a" else h["p_b"][j]
+        assert h["loaded_chamber"][j] == c
         assert p == pytest.approx(relief[j], rel=REL), (qi, m, j, c)
     # rated capacity per ISO 10567
     cap = np.asarray(res["capacity"], dtype=float).reshape(-1)[idx]
@@ -296,7 +297,7 @@ def bisect_capacity(a, q, hi=1e5, tol=1e-6):
 
 @needs_native
 @pytest.mark.parametrize("name, pitch, slew", [(EXC, None, 0.0), (EXC, None, math.pi / 2), (EXC, -2.0, 0.0),
-                                               ("my-hoan-2019", None, 0.0), ("patu-655-crane", None, 0.0)])
+                                               ("my-hoan-2019", None, math.pi), ("patu-655-crane", None, 0.0)])
 def test_lift_capacity_meets_the_binding_relief(name, pitch, slew):
     a = preset(name)
     reach, height = grid_of(a, 5 if pitch is None else 6)
@@ -311,22 +312,21 @@ def test_lift_capacity_meets_the_binding_relief(name, pitch, slew):
 
 
 @needs_native
-@pytest.mark.parametrize("name, pitch", [(EXC, -2.0), ("my-hoan-2019", None)])
-def test_lift_capacity_agrees_with_a_bisection_at_poses_from_ik(name, pitch):
-    # independent of the reported pose: ik (pitch fixed, or two links) finds it here
+@pytest.mark.parametrize("name, pitch, slew", [(EXC, -2.0, 0.0), ("my-hoan-2019", None, math.pi)])
+def test_lift_capacity_agrees_with_a_bisection_at_poses_from_ik(name, pitch, slew):
+    # independent of the reported pose: ik (pitch fixed, or two links) finds
+    # every pose here, in front of the slew axis or behind it; the capacity is the best of them
     a = preset(name)
     reach, height = grid_of(a, 6)
-    side = 1.0 if name == EXC else -1.0  # the paper's arm works behind its column
-    res = charts._unpack(a.lift_capacity(reach[None, :], height[:, None], pitch=pitch, errors="nan"))[0]
+    res = charts._unpack(a.lift_capacity(reach[None, :], height[:, None], slew=slew, pitch=pitch, errors="nan"))[0]
     hyd = np.asarray(res["hydraulic"], dtype=float)
     checked = 0
     for i, h in enumerate(height):
         for j, r in enumerate(reach):
-            sols = a.ik([side * r, 0.0, h], pitch, errors="nan")[0]
-            sols = [s for s in sols if math.cos(s[0]) > 0]
+            sols = a.ik([r * math.cos(slew), r * math.sin(slew), h], pitch, errors="nan")[0]
             if not np.isfinite(hyd[i, j]):
                 continue
-            assert sols, (r, h)
+            assert len(sols), (r, h)
             best = max(bisect_capacity(a, s) for s in sols)
             assert hyd[i, j] == pytest.approx(best, rel=1e-5, abs=1e-4), (r, h)
             checked += 1
@@ -406,8 +406,6 @@ def test_free_pitch_capacity_is_the_best_of_a_pitch_sweep():
             best = 0.0
             for p in np.linspace(-math.pi, math.pi, 25, endpoint=False):
                 for s in a.ik([r, 0.0, h], p, errors="nan")[0]:
-                    if math.cos(s[0]) <= 0:
-                        continue
                     try:
                         tip = tipping_load(a, s, carrier)
                         rated = min(0.87 * bisect_capacity(a, s, tol=1e-7), 0.75 * tip)
@@ -458,7 +456,8 @@ def test_chart_command_end_to_end(tmp_path):
                          "--dpi", "40")
     assert rc == 0, se
     assert se == ""  # no progress bar off a terminal
-    for f in ("load_chart_front.csv", "load_chart_side.csv", "load_table_front.csv", "force_map.csv", "report.md",
+    # the paper's arm works behind its column: its charts are over the rear and the side
+    for f in ("load_chart_rear.csv", "load_chart_side.csv", "load_table_rear.csv", "force_map.csv", "report.md",
               "load_chart.png", "map_forces.png", "map_pressures.png", "map_pin_loads.png",
               "map_transmission_angles.png"):
         assert (out / f).is_file(), f
@@ -471,8 +470,10 @@ def test_chart_command_end_to_end(tmp_path):
     H = np.array([float(r[1]) for r in rows])
     cap = np.array([float(r[header.index("capacity_kg")]) for r in rows])
     a = preset("my-hoan-2019")
-    direct = charts._unpack(a.lift_capacity(R, H, slew=math.pi / 2, errors="nan"))[0]
-    np.testing.assert_allclose(cap, np.asarray(direct["capacity"], dtype=float), rtol=1e-13, equal_nan=True)  # %.15g
+    direct = charts._unpack(a.lift_capacity(R, H, slew=math.pi / 2, errors="nan"))[0]  # "side"
+    # reach and height come back from the CSV rounded to 15 digits, which a capacity
+    # near a limit's switch amplifies by about 100: 1e-10
+    np.testing.assert_allclose(cap, np.asarray(direct["capacity"], dtype=float), rtol=1e-10, equal_nan=True)
     assert "digging" not in " ".join(p.name for p in out.iterdir())  # no bucket: no digging forces
 
 
