@@ -45,7 +45,15 @@ _HATCH = {"A": "", "B": "//"}
 
 
 def _style(plt: Any) -> None:
-    plt.rcParams.update({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3})
+    plt.rcParams.update({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "hatch.color": "0.45",
+                         "hatch.linewidth": 0.5})
+
+
+def _mass_text(v: float, unit: str) -> str:
+    """A capacity as a chart prints it: whole kg from 100 kg, 3 digits below; t to 2 decimals."""
+    if unit == "t":
+        return f"{v:.2f}"
+    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
 
 
 def _frame(ax: Any, boundary: np.ndarray, reach: np.ndarray, height: np.ndarray) -> None:
@@ -124,21 +132,21 @@ def _load_panel(plt: Any, ax: Any, chart: LoadChart, name: str, unit: Tuple[floa
     finite = np.where(np.isfinite(cap), cap * scale, np.nan)
     if np.any(np.isfinite(finite)):
         cs = ax.contour(R, H, finite, levels=levels[1:], colors="k", linewidths=0.8)
-        ax.clabel(cs, fmt=lambda v: f"{v:g}", fontsize=7, inline=True)
+        ax.clabel(cs, fmt=lambda v: f"{v:g}", fontsize=6.5, inline=True)
         # the capacity at a coarse lattice of points, as a chart's table gives it
-        step_r = max(1, len(R) // 7)
-        step_h = max(1, len(H) // 7)
+        step_r = max(1, len(R) // 6)
+        step_h = max(1, len(H) // 8)
         for i in range(step_h // 2, len(H), step_h):
             for j in range(step_r // 2, len(R), step_r):
                 v = finite[i, j]
                 if np.isfinite(v):
-                    ax.text(R[j], H[i], f"{v:.3g}", fontsize=6.5, ha="center", va="center", color="C3",
+                    ax.text(R[j], H[i], _mass_text(v, uname), fontsize=6.5, ha="center", va="center", color="C3",
                             bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.75))
     _frame(ax, chart.boundary, R, H)
     m = chart.maxima(name)
     if math.isfinite(m["capacity"]):
         ax.plot(m["reach"], m["height"], marker="*", ms=10, color="C3", ls="none",
-                label=f"max {m['capacity'] * scale:.3g} {uname}")
+                label=f"max {_mass_text(m['capacity'] * scale, uname)} {uname}")
     deg = math.degrees(chart.slews[name])
     ax.set_title(f"over the {name} (slew {deg:g}°): rated capacity ({uname})", fontsize=9)
     return handles
@@ -167,10 +175,10 @@ def write_load_chart_figure(chart: LoadChart, path: str, *, dpi: int = _DPI) -> 
         ax.legend(fontsize=7, loc="upper right")
     pitch = "free (the one that maximises the capacity)" if chart.pitch is None else f"{chart.pitch:g} rad"
     fig.suptitle(f"Load chart of {chart.arm_name}: rated capacity = min(87 % hydraulic, 75 % tipping) "
-                 f"[ISO 10567]; tool pitch {pitch}", fontsize=10)
+                 f"[ISO 10567]\ntool pitch {pitch}", fontsize=10)
     fig.legend(handles=list(handles.values()), loc="lower center", ncol=min(3, max(1, len(handles))), fontsize=8,
                title="what binds the rated capacity", title_fontsize=8)
-    fig.tight_layout(rect=(0, 0.06 + 0.035 * math.ceil(len(handles) / 3), 1, 0.96))
+    fig.tight_layout(rect=(0, 0.06 + 0.035 * math.ceil(len(handles) / 3), 1, 0.93))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
@@ -187,15 +195,17 @@ def write_digging_figure(curves: Sequence[DiggingCurve], path: str, *, dpi: int 
     plt = require_matplotlib()
     _style(plt)
     fig, axes = plt.subplots(1, len(curves), figsize=(5.6 * len(curves), 4.4), squeeze=False)
+    # one colour per limit across the panels
+    every = sorted({str(v) for c in curves for v in c.limit if v})
+    colour = {lim: f"C{(j + 4) % 10}" for j, lim in enumerate(every)}
     for ax, c in zip(axes[0], curves):
         s_mm = c.stroke * 1e3
         ax.plot(s_mm, c.hydraulic / 1e3, color="C0", ls="--", lw=1.6, label="calculated (relief, ISO 6015)")
         ax.plot(s_mm, c.force / 1e3, color="C3", lw=1.8, label="applicable (after the other limits)")
-        kinds = sorted({str(v) for v in c.limit if v})
-        for j, lim in enumerate(kinds):
+        for lim in sorted({str(v) for v in c.limit if v}):
             m = c.limit == lim
             ax.plot(s_mm[m], c.force[m] / 1e3, ls="none", marker=_LIMIT_MARKERS.get(lim.split(":")[0], "d"),
-                    ms=4.5, color=f"C{(j + 4) % 10}", label=f"binds: {lim}")
+                    ms=4.5, color=colour[lim], label=f"binds: {lim}")
         for key, col in (("hydraulic", "C0"), ("force", "C3")):
             mx = c.maxima.get(key, {})
             if mx and math.isfinite(mx["value"]):
