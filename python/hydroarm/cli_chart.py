@@ -85,9 +85,9 @@ def grid_axes(boundary: np.ndarray, n: int) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def _table_axes(reach: np.ndarray, height: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """A manufacturer's table: reach and height in steps of 0.5 or 1 m (or 2 m), at most 8 columns."""
+    """A manufacturer's table: reach and height in round steps (0.1 m to 5 m), the finest with at most 8 of each."""
     def steps(lo: float, hi: float, first_positive: bool) -> np.ndarray:
-        for step in (0.5, 1.0, 2.0, 5.0):
+        for step in (0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0):
             a = np.arange(math.ceil(lo / step) * step, hi + 1e-9, step)
             if first_positive:
                 a = a[a > 0]
@@ -242,11 +242,15 @@ def _table_md(chart: Any, name: str) -> List[str]:
     labels = chart.binding(name)
     keys = sorted({str(v) for v in labels.ravel() if v})
     mark = {k: chr(ord("a") + i) for i, k in enumerate(keys)}
-    L = ["| height (m) \\ reach (m) | " + " | ".join(f"{r:g}" for r in chart.reach) + " |",
-         "|---|" + "---|" * len(chart.reach)]
+    cap = np.asarray(res["capacity"], dtype=float)
+    cols = [j for j in range(len(chart.reach)) if np.isfinite(cap[:, j]).any()]  # no empty rows or columns
+    L = ["| height (m) \\ reach (m) | " + " | ".join(f"{chart.reach[j]:g}" for j in cols) + " |",
+         "|---|" + "---|" * len(cols)]
     for i in range(len(chart.height) - 1, -1, -1):
+        if not np.isfinite(cap[i]).any():
+            continue
         cells = []
-        for j in range(len(chart.reach)):
+        for j in cols:
             v = float(res["capacity"][i, j])
             cells.append("" if not math.isfinite(v) else f"{_kg(v)} {mark[str(labels[i, j])]}")
         L.append(f"| {chart.height[i]:g} | " + " | ".join(cells) + " |")
