@@ -2,7 +2,8 @@
 of the compact excavator (over the front, pitch free), one batch call, and
 the same through :func:`hydroarm.charts.load_chart` (a call per grid row,
 for the progress bar), the maps (:func:`hydroarm.charts.force_map`) and the
-digging curves. The median of ``--repeat`` runs, seconds.
+digging curves. The medians of ``--repeat`` runs, seconds: wall time and the
+process's CPU time.
 
 One core: the module's pool has one thread under ``RAYON_NUM_THREADS=1`` (set
 here before hydroarm is imported unless ``--threads`` says otherwise); pin
@@ -48,12 +49,15 @@ def main(argv=None) -> int:
     reach, height = grid_axes(ws.boundary * np.array([side, 1.0]), args.grid)
 
     def median(f):
-        times = []
+        """Medians of the wall time and of the process's CPU time (all its threads),
+        which a shared machine's other load disturbs less."""
+        wall, cpu = [], []
         for _ in range(args.repeat):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             f()
-            times.append(time.perf_counter() - t)
-        return statistics.median(times)
+            wall.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
+        return statistics.median(wall), statistics.median(cpu)
 
     res = arm.lift_capacity(reach[None, :], height[:, None], errors="nan")
     res = charts._unpack(res)[0]
@@ -70,14 +74,14 @@ def main(argv=None) -> int:
            "version": hydroarm.__version__}
     for key, f in cases.items():
         f()  # warm up
-        out[key] = median(f)
+        out[key], out[key[:-2] + "_cpu_s"] = median(f)
     if args.json:
         print(json.dumps(out))
     else:
         print(f"{out['arm']}, {out['grid']} grid ({out['reachable']} points reachable), "
-              f"RAYON_NUM_THREADS={out['threads']}, median of {args.repeat}:")
+              f"RAYON_NUM_THREADS={out['threads']}, median of {args.repeat} (wall, CPU):")
         for key in cases:
-            print(f"  {key[:-2]:<22} {out[key]:8.3f} s")
+            print(f"  {key[:-2]:<22} {out[key]:8.3f} s  {out[key[:-2] + '_cpu_s']:8.3f} s CPU")
     return 0
 
 

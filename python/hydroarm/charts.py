@@ -52,6 +52,8 @@ _PITCH_SWEEP = 48
 _PITCH_ROUNDS = 6
 
 Progress = Optional[Callable[[int], Any]]
+#: Points per native call of a load chart with a progress bar.
+_BLOCK = 4096
 
 
 def carrier_of(arm: Any) -> Optional[Dict[str, Any]]:
@@ -438,18 +440,22 @@ def load_chart(arm: Any, reach: Any, height: Any, *, slews: Optional[Dict[str, f
     if slews is None:
         slews = dict(SLEWS) if arm.slews else {"front": 0.0}
     results: Dict[str, Dict[str, np.ndarray]] = {}
+    # the whole grid in one batch, or, for the progress bar, in blocks of rows
+    # of at least _BLOCK points (a batch that large runs on the module's pool)
+    per = len(H1) if progress is None else max(1, -(-_BLOCK // len(R1)))
     for name, s in slews.items():
-        rows: List[Dict[str, np.ndarray]] = []
-        for h in H1:  # by rows of the grid, for the progress bar
-            res, status = _unpack(arm.lift_capacity(R1, np.full_like(R1, h), slew=float(s), pitch=pitch,
+        blocks: List[Dict[str, np.ndarray]] = []
+        for i0 in range(0, len(H1), per):
+            Hb = H1[i0:i0 + per]
+            res, status = _unpack(arm.lift_capacity(R1[None, :], Hb[:, None], slew=float(s), pitch=pitch,
                                                     errors="nan"))
-            row = {k: np.asarray(v) for k, v in res.items()}
+            block = {k: np.asarray(v) for k, v in res.items()}
             if status is not None:
-                row["error"] = np.asarray(status).astype(str)
-            rows.append(row)
+                block["error"] = np.asarray(status).astype(str)
+            blocks.append(block)
             if progress is not None:
-                progress(len(R1))
-        results[name] = {k: np.stack([r[k] for r in rows]) for k in rows[0]}
+                progress(len(R1) * len(Hb))
+        results[name] = {k: np.concatenate([b[k] for b in blocks]) for k in blocks[0]}
     return LoadChart(arm_name=arm.name, reach=R1, height=H1, pitch=pitch, slews=dict(slews), results=results,
                      cylinders=tuple(arm.cylinder_names), has_carrier=carrier_of(arm) is not None,
                      boundary=_plane(arm, workspace)[2])
