@@ -281,6 +281,10 @@ def write_report(path: str, arm: Any, chart: Any, tables: Dict[str, Any], curves
     pitch = ("free: at each point the pitch that maximises the rated capacity (load chart) and the one that puts "
              "the strokes nearest mid-travel (maps)" if chart.pitch is None else f"fixed at {chart.pitch:g} rad")
     add(f"- Tool pitch: {pitch}.")
+    add("- Slew: the direction of the load from the slew axis in the carrier's frame (0 over the front, 90° over "
+        "the left side)" + (", over the rear and the side here: this arm works behind its slew axis, and over the "
+        "front its slew limits do not reach" if "rear" in chart.slews else "") + "; poses with the arm in front of "
+        "the axis and behind it both count.")
     carrier = charts.carrier_of(arm)
     if carrier is None:
         add("- Carrier: none in the description, so tipping is not a limit (tipping load ∞): the rated capacity is "
@@ -343,7 +347,7 @@ def write_report(path: str, arm: Any, chart: Any, tables: Dict[str, Any], curves
         if DIGGING_FIGURE in files:
             add(f"![digging forces]({DIGGING_FIGURE})")
             add("")
-    add(f"## Maps at a payload of {fm.payload:g} kg")
+    add(f"## Maps at a payload of {fm.payload:g} kg, slew {math.degrees(fm.slew):g}°")
     add("")
     add(f"{int(fm.reachable.sum())} of {fm.reachable.size} grid points reachable.")
     add("")
