@@ -11,7 +11,7 @@ import argparse
 import math
 import os
 import time
-from typing import Any, Dict, List, Optional, TextIO, Tuple
+from typing import Any, Dict, List, TextIO, Tuple
 
 import numpy as np
 

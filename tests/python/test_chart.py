@@ -304,6 +304,12 @@ def test_lift_capacity_meets_the_binding_relief(name, pitch, slew):
     res = a.lift_capacity(reach[None, :], height[:, None], slew=slew, pitch=pitch, errors="nan")
     res = charts._unpack(res)[0]
     check_hydraulic_capacity(a, res)
+    # the same numbers at the reported poses, without inverse kinematics
+    ok = np.isfinite(np.asarray(res["capacity"], dtype=float))
+    at = a.capacity_at_pose(np.asarray(res["q"])[ok])
+    for key in ("capacity", "hydraulic", "tipping"):
+        np.testing.assert_allclose(np.asarray(at[key], dtype=float), np.asarray(res[key], dtype=float)[ok],
+                                   rtol=1e-12, err_msg=key)
     # the chart's wrapper gives the same numbers
     lc = charts.load_chart(a, reach, height, slews={"x": slew}, pitch=pitch, workspace=ws_of(a))
     for key in ("capacity", "hydraulic", "tipping"):
@@ -364,15 +370,23 @@ def test_tipping_moment_is_zero_at_the_tipping_load(slew):
     tip = np.asarray(res["tipping"], dtype=float).reshape(-1)
     line = np.asarray(res["line"]).astype(str).reshape(-1)
     q = np.asarray(res["q"], dtype=float).reshape(-1, a.n)
+    cap = np.asarray(res["capacity"], dtype=float).reshape(-1)
     checked = 0
-    for t, ln, qi in zip(tip, line, q):
+    for t, ln, qi, c in zip(tip, line, q, cap):
+        if not np.isfinite(c):
+            continue
+        # at the rated capacity no line is past tipping
+        for name, (m, s) in tipping_moments(a, qi, c, carrier).items():
+            assert m >= -REL * s, (qi, c, name, m)
         if not np.isfinite(t):
+            assert ln == ""
             continue
         mom = tipping_moments(a, qi, t, carrier)
         total, scale = mom[ln]
         assert abs(total) <= REL * scale, (qi, t, ln, mom)
         for other, (m_other, s_other) in mom.items():
             assert m_other >= -REL * max(s_other, scale), (other, mom)
+        assert t == pytest.approx(tipping_load(a, qi, carrier), rel=REL)
         checked += 1
     assert checked >= 3
 
