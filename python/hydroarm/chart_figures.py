@@ -229,13 +229,14 @@ def write_digging_figure(curves: Sequence[DiggingCurve], path: str, *, dpi: int 
 def _map_grid(plt: Any, count: int, title: str) -> Tuple[Any, np.ndarray]:
     cols = min(count, 3 if count > 4 else 2 if count > 1 else 1)
     rows = int(math.ceil(count / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 4.4 * rows + 0.5), squeeze=False)
+    height = 4.4 * rows + 0.8
+    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, height), squeeze=False)
     for ax in axes.ravel()[count:]:
         ax.set_visible(False)
     fig.suptitle(title, fontsize=10)
     # a fixed layout: tight_layout would draw every panel twice
-    fig.subplots_adjust(left=0.07 if cols > 1 else 0.12, right=0.97, bottom=0.45 / (4.4 * rows + 0.5) + 0.05,
-                        top=1 - 0.5 / (4.4 * rows + 0.5) - 0.02, wspace=0.3, hspace=0.3)
+    fig.subplots_adjust(left=0.07 if cols > 1 else 0.12, right=0.93, bottom=0.75 / height,
+                        top=1 - 0.8 / height, wspace=0.3, hspace=0.3)
     return fig, axes.ravel()
 
 
@@ -252,12 +253,16 @@ def _map_panel(fig: Any, ax: Any, fm: ForceMap, Z: np.ndarray, label: str, title
         cf = ax.contourf(fm.reach, fm.height, Z, levels=levels, cmap=cmap)
         cs = ax.contour(fm.reach, fm.height, Z, levels=levels[::2], colors="k", linewidths=0.4)
         ax.clabel(cs, fmt=lambda x: f"{x:.3g}", fontsize=6)
-        fig.colorbar(cf, ax=ax, shrink=0.85, label=label)
+        cb = fig.colorbar(cf, ax=ax, shrink=0.85, label=label)
+        cb.ax.locator_params(nbins=6)
+        cb.ax.grid(False)
         for value, words in lines:
             if finite.min() < value < finite.max():
                 ax.contour(fm.reach, fm.height, Z, levels=[value], colors="C3", linewidths=1.6)
                 ax.plot([], [], color="C3", lw=1.6, label=words)
     _frame(ax, fm.boundary, fm.reach, fm.height)
+    ax.grid(False)  # the contours are the grid; fewer artists to draw
+    ax.locator_params(nbins=6)
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
 
@@ -278,7 +283,7 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
     paths: List[str] = []
     K = len(fm.cylinders)
 
-    fig, axes = _map_grid(plt, K, f"Holding forces: {head}")
+    fig, axes = _map_grid(plt, K, f"Holding forces\n{head}")
     for j, c in enumerate(fm.cylinders):
         _map_panel(fig, axes[j], fm, fm.force[..., j] / 1e3, "kN", f"{c} force (kN, + pushes)", cmap="RdBu_r",
                    symmetric=True)
@@ -287,7 +292,7 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
     plt.close(fig)
 
     if np.any(np.isfinite(fm.relief)):
-        fig, axes = _map_grid(plt, K, f"Loaded-chamber pressures (meter-in holding): {head}")
+        fig, axes = _map_grid(plt, K, f"Loaded-chamber pressures (meter-in holding)\n{head}")
         for j, c in enumerate(fm.cylinders):
             side = np.where(fm.loaded_chamber[..., j] == "b", "B", "A")
             which = "A" if np.all(side[fm.reachable] == "A") else "B" if np.all(side[fm.reachable] == "B") else "A/B"
@@ -297,14 +302,14 @@ def write_map_figures(fm: ForceMap, out_dir: str, *, dpi: int = _DPI) -> List[st
         fig.savefig(paths[-1], dpi=dpi)
         plt.close(fig)
 
-    fig, axes = _map_grid(plt, len(fm.pins), f"Pin loads (magnitude): {head}")
+    fig, axes = _map_grid(plt, len(fm.pins), f"Pin loads (magnitude)\n{head}")
     for ax, p in zip(axes, fm.pins):
         _map_panel(fig, ax, fm, fm.pin_load[p] / 1e3, "kN", f"pin {p} (kN)", cmap="viridis")
     paths.append(os.path.join(out_dir, MAP_FIGURES["pins"]))
     fig.savefig(paths[-1], dpi=dpi)
     plt.close(fig)
 
-    fig, axes = _map_grid(plt, len(fm.triangles), f"Transmission angles |μ| (dead points at 0° and 180°): {head}")
+    fig, axes = _map_grid(plt, len(fm.triangles), f"Transmission angles |μ| (dead points at 0° and 180°)\n{head}")
     for t, name in enumerate(fm.triangles):
         _map_panel(fig, axes[t], fm, np.degrees(np.abs(fm.mu[..., t])), "degrees", f"{name}: |μ| (°)",
                    cmap="viridis", lines=[(90.0, "90°")])
