@@ -141,10 +141,10 @@ def cmd_chart(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     if not arm.has_hydraulics:
         raise CliError(f"{arm.name} has no hydraulic data (a [hydraulics] circuit and every cylinder's "
                        "[links.cylinder.hydraulics]; docs/model.md §10.1): a load chart needs the relief pressures")
-    if not hasattr(arm, "lift_capacity"):
-        raise CliError("this build of hydroarm has no lift capacity (Arm.lift_capacity, issue 20's native part)")
     if args.pitch is not None and arm.links < 3:
         raise CliError(f"--pitch: {arm.name} has {arm.links} links; its tool pitch follows from the tool point")
+    if not hasattr(arm, "lift_capacity"):
+        raise CliError("this build of hydroarm has no lift capacity (Arm.lift_capacity, issue 20's native part)")
     if not args.no_figures:
         from .figures import require_matplotlib
 
