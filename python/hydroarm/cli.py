@@ -10,6 +10,7 @@
                                                pressures, flows and power along a trajectory (hydraulics.csv,
                                                summary.csv, summary.md, hydraulics.png)
     hydroarm params                            print the arm (flat parameters or --as-description)
+    hydroarm study SPEC.toml --out DIR         a design study (study.csv, report.md; docs/studies.md)
     hydroarm --version
 
 Every command takes ``--arm NAME|FILE``: a preset (``hydroarm.PRESETS``:
@@ -944,6 +945,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the arm's description (links, pins, cylinders, ...) even for the paper's arm")
     sp.add_argument("--output", "-o", metavar="FILE", help="write to FILE (.toml or .json by extension)")
     sp.set_defaults(func=cmd_params)
+    from .cli_study import add_parser as add_study_parser  # hydroarm study SPEC.toml --out DIR
+    add_study_parser(sub)
     p.commands = dict(sub.choices)  # type: ignore[attr-defined]  # for the usage of a command given a bad option
     return p
 

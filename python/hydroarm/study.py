@@ -89,7 +89,7 @@ CHUNK_SECONDS = 0.2
 #: A local study estimated (from one design) to take less than this, s, runs
 #: in this process; a longer one on a pool of worker processes (starting
 #: one costs about half a second: it imports numpy and hydroarm).
-LOCAL_PROCESS_SECONDS = 3.0
+LOCAL_PROCESS_SECONDS = 10.0
 
 
 class StudyError(MetricError):
