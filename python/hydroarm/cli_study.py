@@ -219,7 +219,7 @@ def cmd_study(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     _make_dir(args.out)
     csv_path = os.path.join(args.out, "study.csv")
     try:
-        df.to_csv(csv_path, index=False, float_format="%.15g")
+        df.to_csv(csv_path, index=False)  # floats as repr: they read back to the bit
     except OSError as e:
         raise CliError(f"cannot write {csv_path}: {e.strerror}") from None
     spec_name = os.path.basename(args.spec)
