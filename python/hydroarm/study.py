@@ -40,16 +40,19 @@ breaks a rule of the model, or cannot follow its trajectory is a row with
 ``ok = False``, NaN values and the error's message as ``reason``.
 
 **Where it runs.** Designs are evaluated in chunks of ``chunk_size``
-consecutive designs: locally on ``workers`` threads (default: every core
-this process may use; each native batch call runs without the GIL), or, with
-``client=`` a ``distributed.Client``, one Dask task per chunk on the
-cluster's workers (the base arm is scattered to every worker once). The same
-code evaluates each design either way, so the tables are identical to the
-bit. The default chunk size comes from timing one design: chunks of about
+consecutive designs, by the same function whichever way, so the tables are
+identical to the bit: locally on ``workers`` processes (default: one per
+core this process may use; a study that one design's time says will take
+less than :data:`LOCAL_PROCESS_SECONDS`, or ``workers=1``, in this process;
+threads do not help: a design's Python work around its native calls holds
+the GIL), or, with ``client=`` a ``distributed.Client``, one Dask task per
+chunk on the cluster's workers (the base arm is scattered to every worker
+once). The default chunk size comes from timing one design: chunks of about
 :data:`CHUNK_SECONDS` of work (≥ 0.1 s keeps Dask's per-task overhead, about
 a millisecond, under 1 %), but at least one chunk per worker. Give
 ``chunk_size`` when designs differ much in cost (a mix of failing and
-working ones) or to get more, smaller chunks for better balance.
+working ones) or for more, smaller chunks and a better balance at the end
+(docs/studies.md).
 
 pandas (and tqdm for the progress bar) are the optional extra
 ``hydroarm[study]``; Dask is ``hydroarm[dask]``.
@@ -79,6 +82,7 @@ __all__ = [
     "latin_hypercube",
     "run_study",
     "default_chunk_size",
+    "LOCAL_PROCESS_SECONDS",
     "optimize_design",
     "METRICS",
 ]
@@ -300,7 +304,7 @@ def _evaluate(base: Any, plan: _Plan, values: np.ndarray) -> Tuple[Dict[str, Any
 def _evaluate_chunk(base: Any, plan: _Plan, start: int, rows: np.ndarray) -> Dict[str, Any]:
     """Designs ``start … start + len(rows) − 1``: their values by column, reasons, and the chunk's timing.
 
-    The function every path runs (local threads and Dask tasks alike)."""
+    The function every path runs (this process, local worker processes and Dask tasks alike)."""
     t0 = time.perf_counter()
     results = [_evaluate(base, plan, r) for r in np.asarray(rows, dtype=float)]
     return {
@@ -308,7 +312,7 @@ def _evaluate_chunk(base: Any, plan: _Plan, start: int, rows: np.ndarray) -> Dic
         "values": [r[0] for r in results],
         "reasons": [r[1] for r in results],
         "busy_s": time.perf_counter() - t0,
-        "worker": f"{os.getpid()}:{__import__('threading').get_ident()}",
+        "worker": os.getpid(),
     }
 
 
@@ -381,8 +385,9 @@ def run_study(
             on its cluster; ``None``: locally.
         chunk_size: designs per chunk; default from timing one design
             (:func:`default_chunk_size`).
-        workers: local threads (default: the cores this process may use);
-            ignored with ``client`` (the cluster's threads count).
+        workers: local worker processes (default: the cores this process
+            may use; 1: this process); ignored with ``client`` (the
+            cluster's threads count).
         progress: a tqdm progress bar: ``None`` (default) when the study
             should take more than 2 s and stderr is a terminal; True, False.
 

@@ -3,9 +3,8 @@
 :func:`optimize_design` moves chosen parameters (pivot coordinates, lengths,
 any path of :mod:`hydroarm.study`) within bounds to minimise or maximise one
 metric column, under constraints on other columns. Every evaluation is one
-design of :func:`hydroarm.study.run_study`'s, by the same code
-(:func:`hydroarm.study._evaluate`), so an optimum can be checked by a study
-around it.
+design of :func:`hydroarm.study.run_study`'s, by the same code, so an
+optimum can be checked by a study around it.
 
 The optimiser sees the parameters scaled to [0, 1] and the objective divided
 by its magnitude at the start, so that one tolerance fits every problem. A
