@@ -426,12 +426,14 @@ def _lift_keys(arm: Any, o: Dict[str, Any]) -> List[str]:
 def _lift(arm: Any, o: Dict[str, Any], cache: Dict[str, Any]) -> Dict[str, Any]:
     p = np.asarray(o["points"], dtype=float)
     r = arm.lift_capacity(p[:, 0], p[:, 1], slew=float(o["slew"]), pitch=o["pitch"], errors="nan")
+    if isinstance(r, tuple):  # (result, status), as the other batch methods with errors="nan"
+        r = r[0]
     cap = np.asarray(r["capacity"], dtype=float)
     err = np.asarray(r["error"]).reshape(-1)
     bad = [i for i in range(len(p)) if err[i]]
     if bad:
         i = bad[0]
-        raise ValueError(f"lift_capacity at point {i} (reach {p[i, 0]:g} m, height {p[i, 1]:g} m): {err[i]}")
+        raise ValueError(f"point {i} (reach {p[i, 0]:g} m, height {p[i, 1]:g} m): {err[i]}")
     out = {f"p{i}": float(c) for i, c in enumerate(cap)}
     out["min"] = float(np.min(cap))
     return out

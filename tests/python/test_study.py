@@ -192,6 +192,48 @@ def test_optimize_design_finds_the_constrained_optimum_on_the_paper_arm():
                               x0=[0.35])
 
 
+def _mid(arm):
+    """Mid-travel of every stroke (within where its loop closes), slew 0: computed here."""
+    k = arm.links
+    lim = arm.coordinate_limits[arm.n - k:]
+    dom = arm.assembly_domain
+    lo, hi = np.maximum(lim[:, 0], dom[:, 0]), np.minimum(lim[:, 1], dom[:, 1])
+    q = np.zeros(arm.n)
+    q[arm.n - k:] = 0.5 * (lo + hi)
+    return q
+
+
+def test_workspace_lift_capacity_and_breakout_metrics_against_the_plain_api():
+    from hydroarm.workspace import workspace
+
+    ex = hydroarm.Arm.preset(EXC)
+    names = ["links.bucket.cylinder.hydraulics.bore"]
+    mets = [("workspace", {"samples": 7, "edge_samples": 31}),
+            ("lift_capacity", {"points": [[2.0, 0.0], [3.0, 0.5]]}),
+            "breakout_force"]
+    df = study.run_study(ex, names, mets, [[0.065], [0.075]], workers=1)
+    assert list(df["ok"]) == [True, True], list(df["reason"])
+    ws = workspace(ex, samples=7, edge_samples=31)
+    assert df["workspace.max_reach"][0] == ws.extremes["max_reach"]["value"]
+    assert df["workspace.max_depth"][0] == ws.extremes["max_depth"]["value"]
+    x, z = ws.boundary[:-1, 0], ws.boundary[:-1, 1]
+    area = 0.5 * abs(np.sum(x * np.roll(z, -1) - np.roll(x, -1) * z))
+    assert df["workspace.area"][0] == pytest.approx(area, rel=1e-12)
+    lc = ex.lift_capacity(np.array([2.0, 3.0]), np.array([0.0, 0.5]))
+    assert [df["lift_capacity.p0"][0], df["lift_capacity.p1"][0]] == list(lc["capacity"])
+    assert df["lift_capacity.min"][0] == min(lc["capacity"])
+    dig = ex.digging_force(_mid(ex), "bucket_cylinder")
+    assert df["breakout_force.force"][0] == float(dig["force"])
+    assert df["breakout_force.limit"][0] == str(dig["limit"])
+    # a bigger bucket bore: more calculated force at the same relief pressure
+    assert df["breakout_force.hydraulic"][1] > df["breakout_force.hydraulic"][0]
+    # a lift point out of reach: the design's reason, not a crash
+    far = study.run_study(ex, names, [("lift_capacity", {"points": [[2.0, 0.0], [40.0, 0.0]]})], [[0.065]],
+                          workers=1)
+    assert not far["ok"][0] and far["reason"][0].startswith("lift_capacity: ValueError: point 1 "
+                                                           "(reach 40 m, height 0 m):")
+
+
 # ------------------------------------------------------------------ command line
 
 def test_cli_study_writes_the_table_and_the_report(tmp_path):
