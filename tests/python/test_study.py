@@ -275,7 +275,7 @@ def test_example_spec_reads():
 
 # ------------------------------------------------------------------ Dask
 
-def test_dask_local_cluster_gives_the_local_table_exactly():
+def test_dask_local_cluster_gives_the_local_table_exactly(tmp_path):
     distributed = pytest.importorskip("distributed")
     ex = hydroarm.Arm.preset(EXC)
     names = ["links.stick.points.F.1", "links.boom.cylinder.closed_length"]
@@ -287,5 +287,16 @@ def test_dask_local_cluster_gives_the_local_table_exactly():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   silence_logs=40) as cluster, distributed.Client(cluster) as client:
         remote = study.run_study(ex, names, mets, X, client=client, chunk_size=7)
+        # the command line on the same cluster, and here
+        spec = tmp_path / "s.json"
+        spec.write_text('{"arm": "compact-excavator", "sampler": "random", "n": 6, "seed": 2, "parameters": '
+                        '[{"path": "links.boom.mass", "range": [150, 300]}], "metrics": [{"name": "peak_force", '
+                        '"trajectory": "demo", "samples": 50}]}')
+        rc, _, err = run_cli("study", str(spec), "--out", str(tmp_path / "d"), "--scheduler",
+                             cluster.scheduler_address, "--chunk-size", "2", "-q")
+        assert rc == 0, err
+    rc, _, err = run_cli("study", str(spec), "--out", str(tmp_path / "l"), "--workers", "1", "-q")
+    assert rc == 0, err
+    assert (tmp_path / "d" / "study.csv").read_text() == (tmp_path / "l" / "study.csv").read_text()
     assert remote.attrs["study"]["where"] == "dask" and remote.attrs["study"]["workers"] == 2
     assert remote.equals(local)
