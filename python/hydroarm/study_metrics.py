@@ -119,19 +119,19 @@ def register(metric: Metric) -> Metric:
 
 @dataclass(frozen=True)
 class MetricSpec:
-    """One metric of a study with its options (every option given, defaults filled in)."""
+    """One metric of a study with its options (every option given, defaults
+    filled in) and the :class:`Metric` itself, so that a worker process or a
+    Dask worker runs the same functions (a metric registered in the calling
+    process only, too)."""
 
     name: str
     label: str
     options_json: str  # the options as canonical JSON: hashable and picklable
+    metric: Metric
 
     @property
     def options(self) -> Dict[str, Any]:
         return json.loads(self.options_json)
-
-    @property
-    def metric(self) -> Metric:
-        return METRICS[self.name]
 
 
 def metric_spec(spec: Any) -> MetricSpec:
@@ -170,7 +170,7 @@ def metric_spec(spec: Any) -> MetricSpec:
         text = json.dumps(_plain(full), sort_keys=True)
     except TypeError as e:
         raise MetricError(f"metric {name}: options must be numbers, strings, lists and dicts ({e})") from None
-    return MetricSpec(name, label, text)
+    return MetricSpec(name, label, text, m)
 
 
 def _plain(x: Any) -> Any:
