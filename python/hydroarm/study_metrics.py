@@ -425,15 +425,18 @@ def _lift_keys(arm: Any, o: Dict[str, Any]) -> List[str]:
 
 def _lift(arm: Any, o: Dict[str, Any], cache: Dict[str, Any]) -> Dict[str, Any]:
     p = np.asarray(o["points"], dtype=float)
-    r = arm.lift_capacity(p[:, 0], p[:, 1], slew=float(o["slew"]), pitch=o["pitch"], errors="nan")
-    if isinstance(r, tuple):  # (result, status), as the other batch methods with errors="nan"
-        r = r[0]
-    cap = np.asarray(r["capacity"], dtype=float)
-    err = np.asarray(r["error"]).reshape(-1)
-    bad = [i for i in range(len(p)) if err[i]]
+    slew, pitch = float(o["slew"]), o["pitch"]
+    r, status = arm.lift_capacity(p[:, 0], p[:, 1], slew=slew, pitch=pitch, errors="nan")
+    bad = [i for i, s in enumerate(np.asarray(status).reshape(-1)) if s]
     if bad:
         i = bad[0]
-        raise ValueError(f"point {i} (reach {p[i, 0]:g} m, height {p[i, 1]:g} m): {err[i]}")
+        where = f"point {i} (reach {p[i, 0]:g} m, height {p[i, 1]:g} m)"
+        try:  # the failing point alone, for its error's message
+            arm.lift_capacity(p[i, 0], p[i, 1], slew=slew, pitch=pitch, errors=_RAISE)
+        except ValueError as e:
+            raise type(e)(f"{where}: {e}") from None
+        raise ValueError(f"{where}: {status[i]}")
+    cap = np.asarray(r["capacity"], dtype=float)
     out = {f"p{i}": float(c) for i, c in enumerate(cap)}
     out["min"] = float(np.min(cap))
     return out

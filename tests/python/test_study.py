@@ -230,8 +230,8 @@ def test_workspace_lift_capacity_and_breakout_metrics_against_the_plain_api():
     # a lift point out of reach: the design's reason, not a crash
     far = study.run_study(ex, names, [("lift_capacity", {"points": [[2.0, 0.0], [40.0, 0.0]]})], [[0.065]],
                           workers=1)
-    assert not far["ok"][0] and far["reason"][0].startswith("lift_capacity: ValueError: point 1 "
-                                                           "(reach 40 m, height 0 m):")
+    assert not far["ok"][0] and far["reason"][0] == ("lift_capacity: ReachError: point 1 (reach 40 m, height 0 m): "
+                                                     "target E = (40, 0, 0) m is unreachable: out of reach of the links")
 
 
 # ------------------------------------------------------------------ command line
