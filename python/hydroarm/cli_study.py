@@ -140,6 +140,8 @@ def _failures(df: Any) -> List[Tuple[str, int, str]]:
 
 def write_report(df: Any, path: str, spec_name: str, arm: Any, words: Dict[str, Any], command: str) -> None:
     """report.md of a study: what was varied, time per design, metric ranges, failures by reason."""
+    from pandas.api.types import is_bool_dtype, is_numeric_dtype
+
     import hydroarm
 
     st = df.attrs["study"]
@@ -173,7 +175,7 @@ def write_report(df: Any, path: str, spec_name: str, arm: Any, words: Dict[str, 
     ]
     skip = {"design", "ok", "reason"} | {nm for nm, _, _ in words["ranges"]}
     for c in df.columns:
-        if c in skip or df[c].dtype == object:
+        if c in skip or not is_numeric_dtype(df[c]) or is_bool_dtype(df[c]):
             continue
         v = ok[c].to_numpy(dtype=float)
         v = v[np.isfinite(v)]
@@ -228,7 +230,8 @@ def cmd_study(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     if not args.quiet:
         st = df.attrs["study"]
         stdout.write(f"{len(df)} designs of {base.name}: {int(df['ok'].sum())} work; "
-                     f"{1e3 * st['seconds_per_design']:.3f} ms per design ({st['where']}, {st['workers']} workers); "
+                     f"{1e3 * st['seconds_per_design']:.3f} ms per design ({st['where']}, {st['workers']} "
+                     f"worker{'s' if st['workers'] != 1 else ''}); "
                      f"wrote study.csv, report.md to {args.out} in {time.perf_counter() - t0:.1f} s\n")
     return 0
 
