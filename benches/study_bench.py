@@ -12,7 +12,8 @@ local processes (run_study's default on a 2-core machine), and on a Dask
 LocalCluster of two single-threaded worker processes; the tables must be
 equal to the bit. Utilisation = the chunks' own compute time, summed, over
 (wall time × workers); for Dask also from the scheduler's task stream
-(the tasks' compute intervals).
+(the tasks' compute intervals). ``load`` is the 1-minute load average at
+the end of each run: on a shared machine it says how free the cores were.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ def line(name: str, df, extra: str = "") -> None:
     st = df.attrs["study"]
     print(f"  {name:<34} {st['wall_s']:8.2f} s  {1e3 * st['seconds_per_design']:7.3f} ms/design  "
           f"{st['chunks']:5d} chunks of {st['chunk_size']:4d}  utilisation {100 * st['utilisation']:5.1f} %  "
-          f"ok {int(df['ok'].sum())}/{len(df)}{extra}", flush=True)
+          f"ok {int(df['ok'].sum())}/{len(df)}  load {os.getloadavg()[0]:.1f}{extra}", flush=True)
 
 
 def run(n: int, seed: int, serial: bool) -> None:
