@@ -404,7 +404,10 @@ def run_study(
         StudyError: a bad parameter, metric or option, or samples of the wrong shape.
         ImportError: pandas is not installed (``pip install hydroarm[study]``).
     """
-    import pandas as pd
+    try:
+        import pandas as pd
+    except ImportError as e:
+        raise ImportError(f"hydroarm.study.run_study returns a pandas DataFrame: pip install hydroarm[study] ({e})") from None
 
     params = tuple(_parameters(base_arm, parameters))
     try:

@@ -273,6 +273,18 @@ def test_example_spec_reads():
     assert names == ["l22", "l23"] and X.shape == (2000, 2) and len(metrics) == 3
 
 
+def test_local_worker_processes_give_the_same_table(monkeypatch):
+    monkeypatch.setattr(study, "LOCAL_PROCESS_SECONDS", 0.0)  # a pool even for a study this short
+    a = hydroarm.Arm()
+    X = study.latin_hypercube([[0.30, 0.55], [0.10, 0.25]], 24, seed=5)
+    mets = [PF, ("min_transmission_angle", {"samples": 200})]
+    pool = study.run_study(a, ["l22", "l23"], mets, X, workers=2, chunk_size=5)
+    assert pool.attrs["study"]["workers"] == 2 and pool.attrs["study"]["chunks"] == 5
+    here = study.run_study(a, ["l22", "l23"], mets, X, workers=1, chunk_size=24)
+    assert here.attrs["study"]["workers"] == 1
+    assert 0 < pool["ok"].sum() < len(X) and pool.equals(here)
+
+
 # ------------------------------------------------------------------ Dask
 
 def test_dask_local_cluster_gives_the_local_table_exactly(tmp_path):
