@@ -238,6 +238,10 @@ BAD_RUNS = [
     (["params", "-o", "{tmp}/nodir/x.toml"], ""),
     (["params", "--arm", "nonesuch"], ""),
     (["params", "--jsn"], ""),
+    (["study", "{tmp}/none.toml", "--out", "{tmp}/s"], ""),
+    (["study", "{tmp}/garbage.toml", "--out", "{tmp}/s"], ""),
+    (["study", "{tmp}/garbage.toml"], ""),
+    (["study", "{tmp}/garbage.toml", "--out", "{tmp}/s", "--workers", "0"], ""),
     (["--arm"], ""),
     (["frobnicate"], ""),
 ]
