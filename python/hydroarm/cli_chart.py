@@ -15,7 +15,7 @@ from typing import Any, Dict, List, TextIO, Tuple
 
 import numpy as np
 
-from .cli import CliError, _count, _load_arm, _make_dir, _out_dir
+from .cli_common import CliError, _count, _load_arm, _make_dir, _out_dir
 
 __all__ = ["add_parser", "cmd_chart", "REPORT_FILE", "grid_axes"]
 

@@ -25,7 +25,7 @@ _TOP_KEYS = ("arm", "sampler", "n", "seed", "chunk_size", "parameters", "metrics
 
 
 def _spec_error(msg: str) -> Exception:
-    from .cli import CliError
+    from .cli_common import CliError
 
     return CliError(msg)
 
@@ -196,13 +196,13 @@ def write_report(df: Any, path: str, spec_name: str, arm: Any, words: Dict[str, 
 
 def cmd_study(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from . import study
-    from .cli import CliError, _make_dir, _out_dir
+    from .cli_common import CliError, _make_dir, _out_dir
 
     t0 = time.perf_counter()
     spec = load_spec(args.spec)
     arm = None
     if getattr(args, "global_arm", None):
-        from .cli import _load_arm
+        from .cli_common import _load_arm
 
         arm = _load_arm(args).arm
     base, names, metrics, X, words = spec_study(spec, os.path.dirname(os.path.abspath(args.spec)), arm)
@@ -238,7 +238,7 @@ def cmd_study(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     """Adds ``study`` to the command line's subparsers."""
-    from .cli import _count
+    from .cli_common import _count
 
     sp = sub.add_parser("study", help="a design study: vary an arm's parameters, metrics per design (study.csv)",
                         description="Runs the design study of SPEC (TOML or JSON; docs/studies.md): the arm, the "
