@@ -1011,7 +1011,7 @@ class Arm:
             q: ``(n,)`` or ``(N, n)``.
 
         Returns:
-            dict ``{"mass": kg, "com": (3,) m, world}`` (a batch: ``(N,)`` and ``(N, 3)``).
+            A dict ``{"mass": kg, "com": (3,) m, world}``; for a batch ``(N,)`` and ``(N, 3)``.
         """
         def named(p: np.ndarray) -> Dict[str, Any]:
             return {"mass": float(p[0]) if p.ndim == 1 else p[:, 0], "com": p[..., 1:4]}
@@ -1042,7 +1042,7 @@ class Arm:
             pitch: rad, the tool pitch (arms of three or more links), or None: free.
 
         Returns:
-            dict over the broadcast shape S (one point: Python numbers and strings):
+            A dict over the broadcast shape S (for one point Python numbers and strings).
             ``"capacity"`` kg, the rated capacity ``min(0.87·hydraulic, 0.75·tipping)``;
             ``"hydraulic"`` kg, the largest extra point mass at the tool point every
             cylinder holds at rest within its relief pressure (meter-in: the loaded
@@ -1057,7 +1057,7 @@ class Arm:
             failed point's numbers NaN and names ``""``.
 
         Raises:
-            UnreachableError: no pose reaches a point (the reason of the nearest).
+            ReachError: no pose reaches a point (the reason of the nearest).
             OptionError: reach ≤ 0, a slew for a fixed base, no hydraulic data.
         """
         arrays = [as_real_array(reach, "reach"), as_real_array(height, "height"), as_real_array(slew, "slew")]
@@ -1102,7 +1102,7 @@ class Arm:
             direction: +1 the cylinder extends (cap side at relief), -1 it retracts.
 
         Returns:
-            dict (a batch: a leading N): ``"hydraulic"`` N, ISO 6015's calculated
+            A dict, a batch with a leading N. ``"hydraulic"`` N, ISO 6015's calculated
             force: the cylinder's force at relief over the tool point's speed per
             unit stroke rate, the other strokes locked, weights not counted;
             ``"force"`` N, the least of that and the limits of the other cylinders

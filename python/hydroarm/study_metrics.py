@@ -5,7 +5,7 @@ values per design, the columns ``{label}.{key}`` of the study's table
 (``label`` is the metric's name unless given):
 
 ``peak_force``
-    ``{cylinder}``: the largest |force| (N) of each cylinder along a
+    ``{cylinder}``: the largest absolute force (N) of each cylinder along a
     trajectory; ``model = "rigid"`` (default: :meth:`hydroarm.Arm.inverse_dynamics`)
     or ``"hydraulic"`` (the rigid force plus friction,
     :meth:`hydroarm.Arm.hydraulic_inverse_dynamics`).
@@ -16,7 +16,7 @@ values per design, the columns ``{label}.{key}`` of the study's table
     above its cylinder's relief pressure.
 ``min_transmission_angle``
     ``{triangle}`` and ``min``: the smallest acute transmission angle
-    min(|μ|, π − |μ|) (rad; π/2 is best, 0 a dead point) of each triangle
+    min(abs(μ), π − abs(μ)) (rad; π/2 is best, 0 a dead point) of each triangle
     (:attr:`hydroarm.Arm.triangle_names`) over the trajectory
     (``over = "trajectory"``, default) or over a grid of ``samples`` strokes
     per cylinder on the stroke box (``over = "strokes"``, slew 0; states that
