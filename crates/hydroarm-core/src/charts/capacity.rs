@@ -21,10 +21,10 @@ pub const RATED_TIPPING_SHARE: f64 = 0.75;
 
 /// Pitches sampled over a full turn before the best is refined, for a free
 /// tool pitch (`Arm::lift_capacity`).
-const PITCH_SAMPLES: usize = 36;
+const PITCH_SAMPLES: usize = 24;
 /// Golden-section steps refining the best sampled pitch: the bracket of
-/// two samples (20°) shrinks by 0.618²⁴, to about 4e-6 rad.
-const PITCH_REFINE_STEPS: usize = 24;
+/// two samples (30°) shrinks by 0.618²⁰, to about 3.4e-5 rad.
+const PITCH_REFINE_STEPS: usize = 20;
 
 /// Which limit sets the rated capacity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -122,8 +122,8 @@ impl Arm {
     /// axis or, turned by π, behind it: the load is at the same world
     /// point), the pose with the largest rated capacity; with `pitch` the tool pitch is
     /// fixed, without it an arm of three or more links is free to pick it:
-    /// 36 pitches over a turn, the best refined by golden section to about
-    /// 4e-6 rad on its branch.
+    /// 24 pitches over a turn, the best refined by golden section to about
+    /// 3.4e-5 rad on its branch.
     ///
     /// Errors: non-finite inputs, reach ≤ 0, a slew for a fixed base
     /// ([`Error::InvalidOption`]); [`Error::Unreachable`] where no pose
