@@ -360,6 +360,16 @@ def _progress_bar(progress: Any, total: int, estimate_s: float) -> Any:
     return tqdm(total=total, unit="design", desc="hydroarm study", disable=None if progress is None else False)
 
 
+def _plan(base_arm: Any, parameters: Any, metrics: Any) -> "_Plan":
+    """The checked parameters and metric specs of a study (a StudyError names what is wrong)."""
+    params = tuple(_parameters(base_arm, parameters))
+    try:
+        specs = tuple(metric_spec(m) for m in metrics)
+    except MetricError as e:
+        raise StudyError(str(e)) from None
+    return _Plan(params, specs)
+
+
 def run_study(
     base_arm: Any,
     parameters: Sequence[str],
@@ -409,12 +419,8 @@ def run_study(
     except ImportError as e:
         raise ImportError(f"hydroarm.study.run_study returns a pandas DataFrame: pip install hydroarm[study] ({e})") from None
 
-    params = tuple(_parameters(base_arm, parameters))
-    try:
-        specs = tuple(metric_spec(m) for m in metrics)
-    except MetricError as e:
-        raise StudyError(str(e)) from None
-    plan = _Plan(params, specs)
+    plan = _plan(base_arm, parameters, metrics)
+    params = plan.params
     cols, text = _columns(base_arm, plan)
     X = np.asarray(samples, dtype=float)
     if X.ndim == 1 and len(params) == 1:

@@ -22,8 +22,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .study import StudyError, _evaluate, _parameters, _Plan
-from .study_metrics import MetricError, metric_spec
+from .study import StudyError, _evaluate, _plan
 
 __all__ = ["PENALTY", "DesignOptimum", "optimize_design"]
 
@@ -105,12 +104,8 @@ def optimize_design(
     """
     from scipy.optimize import minimize
 
-    params = tuple(_parameters(base_arm, parameters))
-    try:
-        specs = tuple(metric_spec(m) for m in metrics)
-    except MetricError as e:
-        raise StudyError(str(e)) from None
-    plan = _Plan(params, specs)
+    plan = _plan(base_arm, parameters, metrics)
+    params = plan.params
     from .study import _columns
 
     cols, text = _columns(base_arm, plan)
