@@ -25,6 +25,9 @@ const PITCH_SAMPLES: usize = 24;
 /// Golden-section steps refining the best sampled pitch: the bracket of
 /// two samples (30°) shrinks by 0.618²⁰, to about 3.4e-5 rad.
 const PITCH_REFINE_STEPS: usize = 20;
+/// Where no sampled pitch reaches a point that some pitch was near to
+/// reaching, each step is scanned again at this many finer pitches (3.75°).
+const FINE_PER_STEP: usize = 4;
 
 /// Which limit sets the rated capacity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -153,6 +156,18 @@ impl Arm {
                 for i in 0..PITCH_SAMPLES {
                     let p = -PI + step * i as f64;
                     search.solutions(self, self.ik_with_pitch(&target, p), None);
+                }
+                // Near the edge of the workspace the pitches that reach a
+                // point may span less than one step: where the point was
+                // in reach at some sampled pitch (only the strokes or the
+                // assembly refused it), scan finer before giving up.
+                if search.best.is_none() && search.why.as_ref().is_some_and(|e| nearness(e) >= 3) {
+                    let fine = step / FINE_PER_STEP as f64;
+                    for i in 0..PITCH_SAMPLES * FINE_PER_STEP {
+                        if i % FINE_PER_STEP != 0 {
+                            search.solutions(self, self.ik_with_pitch(&target, -PI + fine * i as f64), None);
+                        }
+                    }
                 }
                 if let Some((_, p0, branch)) = search.best.as_ref().map(|(c, _, b)| (c.rated, c.pitch, *b)) {
                     search.refine(self, &target, p0 - step, p0 + step, branch);
