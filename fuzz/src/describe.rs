@@ -189,6 +189,9 @@ fn cylinder_hydraulics(g: &mut Gen) -> CylinderHydraulics {
         hose_volume: g.x(0.0, 1e-3),
         leakage: if g.b.bool() { g.x(0.0, 1e-12) } else { 0.0 },
         relief_pressure: g.x(1e7, 4e7),
+        relief_valves: Default::default(),
+        hose_bulk_modulus: if g.b.one_in(4) { Some(g.x(2e8, 2e9)) } else { None },
+        wall_bulk_modulus: None,
         friction: if g.b.bool() {
             Friction {
                 viscous: g.x(0.0, 5e3),

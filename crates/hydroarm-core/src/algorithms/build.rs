@@ -34,6 +34,9 @@ impl Arm {
         arm.carrier = carrier;
         arm.scan_strokes().map_err(|e| explain(e, arm.description()))?;
         arm.check_mass()?;
+        for w in crate::model::hydraulics::plausibility(arm.description()) {
+            arm.warn(w);
+        }
         arm.finish_warnings();
         Ok(arm)
     }

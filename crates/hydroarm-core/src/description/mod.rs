@@ -512,8 +512,24 @@ pub struct CylinderHydraulics {
     /// Internal leakage from A to B, m³/(s·Pa) (default 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub leakage: f64,
-    /// Relief pressure of both lines, Pa.
+    /// Relief pressure of both lines, Pa: the setting of their relief
+    /// valves and the pressure a chamber holds at most (load charts,
+    /// `over_relief`).
     pub relief_pressure: f64,
+    /// Which lines have a relief valve (docs/model.md §10.2): `"both"`
+    /// (default), `"a"`, `"b"` or `"none"`.
+    #[serde(default, skip_serializing_if = "ReliefValves::is_both")]
+    pub relief_valves: ReliefValves,
+    /// The hose's bulk modulus β_hose, Pa: the compliance of the hose volume
+    /// (its wall's expansion), added to the oil's in each chamber's
+    /// effective modulus (§10.2). Absent: rigid hoses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hose_bulk_modulus: Option<f64>,
+    /// The cylinder tube's bulk modulus β_wall, Pa: its wall's expansion,
+    /// as a modulus of the chamber's own oil volume (§10.2). Absent: a rigid
+    /// tube.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_bulk_modulus: Option<f64>,
     /// Friction (default none).
     #[serde(default, skip_serializing_if = "Friction::is_none")]
     pub friction: Friction,
@@ -521,6 +537,28 @@ pub struct CylinderHydraulics {
     pub end_stop: EndStop,
     /// The proportional directional valve.
     pub valve: Valve,
+}
+
+/// Which lines of a cylinder have a relief valve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReliefValves {
+    /// Both lines (the default).
+    #[default]
+    Both,
+    /// The cap-side line A only.
+    A,
+    /// The rod-side line B only.
+    B,
+    /// Neither line.
+    None,
+}
+
+impl ReliefValves {
+    /// The default, both lines.
+    pub fn is_both(&self) -> bool {
+        *self == ReliefValves::Both
+    }
 }
 
 /// Cylinder friction against the stroke rate ḋ (docs/model.md §10):

@@ -58,7 +58,13 @@ impl Cyl {
 
     #[inline]
     fn g(&self, dp: f64) -> f64 {
-        dp / (dp * dp + self.dp_lam * self.dp_lam).sqrt().sqrt()
+        if self.dp_lam > 0.0 {
+            dp / (dp * dp + self.dp_lam * self.dp_lam).sqrt().sqrt()
+        } else {
+            // Sharp-edged (Δp_lam = 0): √|Δp| sign Δp, 0 at Δp = 0 (where
+            // the smooth form would be 0/0).
+            dp.abs().sqrt().copysign(dp)
+        }
     }
 
     /// The axial forces (F_min, F_max) the cylinder holds at rest (N,
@@ -76,6 +82,31 @@ impl Cyl {
     #[inline]
     pub fn relief_flow(&self, p: f64) -> f64 {
         relief(p, self.relief, self.relief_gain, self.relief_band)
+    }
+
+    /// The relief flows of lines A and B at their pressures (m³/s): 0 for
+    /// a line without a relief valve (`relief_valves`).
+    #[inline]
+    pub fn relief_flows(&self, pa: f64, pb: f64) -> (f64, f64) {
+        let q = |on: f64, p: f64| if on > 0.0 { self.relief_flow(p) } else { 0.0 };
+        (q(self.relief_on_a, pa), q(self.relief_on_b, pb))
+    }
+
+    /// A chamber's effective bulk modulus (Pa) at pressure p and volume V
+    /// (hose included), the oil's β(p) in series with the hose's and the
+    /// tube wall's compliances (docs/model.md §10.2):
+    /// 1/β_eff = 1/β(p) + (V_hose/V)/β_hose + ((V − V_hose)/V)/β_wall.
+    /// With rigid hoses and tube, exactly β(p).
+    #[inline]
+    pub fn effective_bulk_modulus(&self, beta_p: f64, v: f64) -> f64 {
+        if self.inv_beta_hose == 0.0 && self.inv_beta_wall == 0.0 {
+            return beta_p;
+        }
+        if !(beta_p > 0.0) {
+            return 0.0;
+        }
+        let h = self.hose / v;
+        1.0 / (1.0 / beta_p + h * self.inv_beta_hose + (1.0 - h) * self.inv_beta_wall)
     }
 }
 

@@ -246,9 +246,9 @@ impl Arm {
             let q_at = um * c.orifice_return(pa - p_t);
             let q_pb = um * c.orifice(p_s - pb);
             let q_bt = up * c.orifice_return(pb - p_t);
-            let (qra, qrb) = (c.relief_flow(pa), c.relief_flow(pb));
+            let (qra, qrb) = c.relief_flows(pa, pb);
             let q_l = c.leakage * (pa - pb);
-            let (ba, bb) = (beta(pa), beta(pb));
+            let (ba, bb) = (c.effective_bulk_modulus(beta(pa), va), c.effective_bulk_modulus(beta(pb), vb));
             let dpa = ba / va * (q_pa - q_at - qra - q_l - c.area_a * v);
             let dpb = bb / vb * (q_pb - q_bt - qrb + q_l + c.area_b * v);
             dy[l.pa + i] = dpa;

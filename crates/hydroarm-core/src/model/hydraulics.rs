@@ -5,7 +5,7 @@
 
 use crate::prelude::*;
 use crate::fixed::MAX_LINKS;
-use crate::description::{Circuit, CylinderHydraulics, Description};
+use crate::description::{Circuit, CylinderHydraulics, Description, ReliefValves, Warning};
 use crate::model::compile::bad;
 use crate::error::Result;
 use core::f64::consts::PI;
@@ -29,6 +29,14 @@ pub(crate) struct Cyl {
     /// opening smoothly over a 1 % band.
     pub relief_gain: f64,
     pub relief_band: f64,
+    /// 1 where line A (B) has a relief valve, 0 where it has none.
+    pub relief_on_a: f64,
+    pub relief_on_b: f64,
+    /// The hose volume of each line (m³) and the hose's and the tube
+    /// wall's compliances 1/β (1/Pa; 0: rigid).
+    pub hose: f64,
+    pub inv_beta_hose: f64,
+    pub inv_beta_wall: f64,
     pub viscous: f64,
     pub coulomb: f64,
     pub stiction: f64,
@@ -55,6 +63,11 @@ impl Cyl {
         relief: 1.0,
         relief_gain: 0.0,
         relief_band: 1.0,
+        relief_on_a: 0.0,
+        relief_on_b: 0.0,
+        hose: 0.0,
+        inv_beta_hose: 0.0,
+        inv_beta_wall: 0.0,
         viscous: 0.0,
         coulomb: 0.0,
         stiction: 0.0,
@@ -184,7 +197,24 @@ fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: 
     positive(f("valve.nominal_flow"), v.nominal_flow, "m^3/s")?;
     positive(f("valve.nominal_pressure_drop"), v.nominal_pressure_drop, "Pa")?;
     let dp_lam = v.laminar_pressure_drop.unwrap_or(1e5);
-    positive(f("valve.laminar_pressure_drop"), dp_lam, "Pa")?;
+    non_negative(f("valve.laminar_pressure_drop"), dp_lam, "Pa; 0: a sharp-edged orifice, with no laminar region")?;
+    let inv_beta = |name: &str, b: Option<f64>| -> Result<f64> {
+        match b {
+            None => Ok(0.0),
+            Some(b) => {
+                positive(f(name), b, "Pa")?;
+                Ok(1.0 / b)
+            }
+        }
+    };
+    let inv_beta_hose = inv_beta("hose_bulk_modulus", h.hose_bulk_modulus)?;
+    let inv_beta_wall = inv_beta("wall_bulk_modulus", h.wall_bulk_modulus)?;
+    let (relief_on_a, relief_on_b) = match h.relief_valves {
+        ReliefValves::Both => (1.0, 1.0),
+        ReliefValves::A => (1.0, 0.0),
+        ReliefValves::B => (0.0, 1.0),
+        ReliefValves::None => (0.0, 0.0),
+    };
     let q_return = v.return_flow.unwrap_or(v.nominal_flow);
     positive(f("valve.return_flow"), q_return, "m^3/s")?;
     let area_a = PI * h.bore * h.bore / 4.0;
@@ -201,6 +231,11 @@ fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: 
         relief: h.relief_pressure,
         relief_gain: v.nominal_flow / (0.1 * h.relief_pressure),
         relief_band: 0.01 * h.relief_pressure,
+        relief_on_a,
+        relief_on_b,
+        hose: h.hose_volume,
+        inv_beta_hose,
+        inv_beta_wall,
         viscous: fr.viscous,
         coulomb: fr.coulomb,
         stiction,
@@ -213,3 +248,34 @@ fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: 
         dp_lam,
     })
 }
+
+/// Hydraulic data that load but are physically implausible (docs/model.md
+/// §10.1): each a warning naming the field and the usual range — a typo
+/// (an exponent off by a few) that would make the model stiff or meaningless
+/// loads, and says so.
+pub(crate) fn plausibility(d: &Description) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let over = |out: &mut Vec<Warning>, field: String, v: f64, limit: f64, usual: &str| {
+        if v > limit {
+            out.push(Warning { field, message: format!("{v:e} is implausibly large (above {limit:e}; usual: {usual})") });
+        }
+    };
+    if let Some(c) = &d.hydraulics {
+        over(&mut out, "hydraulics.bulk_modulus".into(), c.bulk_modulus, 1e10, "1e9 to 1.8e9 Pa for mineral oil, less with hoses and air");
+    }
+    for (i, l) in d.links.iter().enumerate() {
+        let Some(h) = &l.cylinder.hydraulics else { continue };
+        let f = |s: &str| format!("links[{i}].cylinder.hydraulics.{s}");
+        over(&mut out, f("friction.viscous"), h.friction.viscous, 1e7, "1e2 to 1e5 N s/m");
+        for (name, b) in [("hose_bulk_modulus", h.hose_bulk_modulus), ("wall_bulk_modulus", h.wall_bulk_modulus)] {
+            over(&mut out, f(name), b.unwrap_or(0.0), 1e12, "2e8 to 2e9 Pa for hoses, 1e10 to 1e11 Pa for steel tubes");
+        }
+        for (name, v) in [("dead_volume_a", h.dead_volume_a), ("dead_volume_b", h.dead_volume_b)] {
+            if v < 1e-7 {
+                out.push(Warning { field: f(name), message: format!("{v:e} m^3 is implausibly small (below 1e-7 m^3; usual: 1e-5 to 1e-3 m^3): a stiff chamber") });
+            }
+        }
+    }
+    out
+}
+
