@@ -26,3 +26,4 @@ mod description_messages;
 mod integrate_shared;
 mod stiffness;
 mod charts;
+mod hydraulic_data;
