@@ -192,6 +192,7 @@ fn cylinder_hydraulics(g: &mut Gen) -> CylinderHydraulics {
         relief_valves: Default::default(),
         hose_bulk_modulus: if g.b.one_in(4) { Some(g.x(2e8, 2e9)) } else { None },
         wall_bulk_modulus: None,
+        anti_cavitation: None,
         friction: if g.b.bool() {
             Friction {
                 viscous: g.x(0.0, 5e3),

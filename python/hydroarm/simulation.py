@@ -167,6 +167,9 @@ class ValveSimulation(Simulation):
         q_b: ``(m, K)`` net valve flow into the rod side (Q_PB − Q_BT), m³/s.
         q_relief_a: ``(m, K)`` the cap-side line's relief flow to tank, m³/s.
         q_relief_b: ``(m, K)`` the rod-side line's relief flow to tank, m³/s.
+        q_makeup_a: ``(m, K)`` the make-up (anti-cavitation) flow from tank into the
+            cap-side line, m³/s (0 without make-up valves).
+        q_makeup_b: ``(m, K)`` the same into the rod-side line.
         force: ``(m, K)`` the pressure force p_A A_A − p_B A_B, N.
         friction: ``(m, K)`` the friction force (same sign as ḋ), N.
         end_stop: ``(m, K)`` the end-stop cushion's force (+ extends), N.
@@ -184,7 +187,7 @@ class ValveSimulation(Simulation):
     """
 
     __slots__ = (
-        "p_a", "p_b", "dp_a", "dp_b", "q_a", "q_b", "q_relief_a", "q_relief_b", "force", "friction",
+        "p_a", "p_b", "dp_a", "dp_b", "q_a", "q_b", "q_relief_a", "q_relief_b", "q_makeup_a", "q_makeup_b", "force", "friction",
         "end_stop", "power", "spool", "pump_flow", "p_supply", "energies", "y_final", "p_a_final",
         "p_b_final", "cylinder_names", "event_names",
     )  # fmt: skip
@@ -192,7 +195,7 @@ class ValveSimulation(Simulation):
     def __init__(self, raw: Dict[str, Any], event_names: Sequence[str], cylinder_names: Sequence[str]) -> None:
         super().__init__(raw, event_names)
         for key in (
-            "p_a", "p_b", "dp_a", "dp_b", "q_a", "q_b", "q_relief_a", "q_relief_b", "force", "friction",
+            "p_a", "p_b", "dp_a", "dp_b", "q_a", "q_b", "q_relief_a", "q_relief_b", "q_makeup_a", "q_makeup_b", "force", "friction",
             "end_stop", "power", "spool", "pump_flow", "p_supply",
         ):  # fmt: skip
             setattr(self, key, raw[key])

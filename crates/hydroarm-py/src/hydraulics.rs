@@ -441,6 +441,8 @@ fn to_dict<'py, E: std::fmt::Display>(py: Python<'py>, arm: &Arm, sim: &ValveSim
     d.set_item("q_b", per_cylinder(py, aux.iter().map(|a| a.q_b), k)?)?;
     d.set_item("q_relief_a", per_cylinder(py, aux.iter().map(|a| a.q_relief_a), k)?)?;
     d.set_item("q_relief_b", per_cylinder(py, aux.iter().map(|a| a.q_relief_b), k)?)?;
+    d.set_item("q_makeup_a", per_cylinder(py, aux.iter().map(|a| a.q_makeup_a), k)?)?;
+    d.set_item("q_makeup_b", per_cylinder(py, aux.iter().map(|a| a.q_makeup_b), k)?)?;
     d.set_item("force", per_cylinder(py, aux.iter().map(|a| a.force), k)?)?;
     d.set_item("friction", per_cylinder(py, aux.iter().map(|a| a.friction), k)?)?;
     let end_stop = per_cylinder(py, aux.iter().map(|a| a.end_stop), k)?;

@@ -530,6 +530,10 @@ pub struct CylinderHydraulics {
     /// tube.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_bulk_modulus: Option<f64>,
+    /// Anti-cavitation make-up check valves from tank into both lines
+    /// (docs/model.md §10.2); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anti_cavitation: Option<AntiCavitation>,
     /// Friction (default none).
     #[serde(default, skip_serializing_if = "Friction::is_none")]
     pub friction: Friction,
@@ -537,6 +541,24 @@ pub struct CylinderHydraulics {
     pub end_stop: EndStop,
     /// The proportional directional valve.
     pub valve: Valve,
+}
+
+/// An anti-cavitation (make-up) check valve from tank into a line: it opens
+/// when the line's pressure falls `cracking_pressure` below the tank's and
+/// passes `nominal_flow` at `nominal_pressure_drop` beyond that (a data
+/// sheet's numbers).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AntiCavitation {
+    /// Δp_c, Pa (default 3e4: 0.3 bar).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cracking_pressure: Option<f64>,
+    /// Q_m, m³/s (default: the valve's `nominal_flow`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_flow: Option<f64>,
+    /// Δp_m, Pa (default 1e5: 1 bar).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_pressure_drop: Option<f64>,
 }
 
 /// Which lines of a cylinder have a relief valve.

@@ -92,6 +92,15 @@ impl Cyl {
         (q(self.relief_on_a, pa), q(self.relief_on_b, pb))
     }
 
+    /// The make-up check valve's flow from tank into a line at pressure p
+    /// (m³/s, ≥ 0; docs/model.md §10.2): (Q_m/Δp_m) w softplus((p_T − Δp_c
+    /// − p)/w), w = 0.1 Δp_m — shut above p_T − Δp_c, then opening like an
+    /// orifice of Q_m at Δp_m; 0 without the valve.
+    #[inline]
+    pub fn makeup_flow(&self, p: f64, p_tank: f64) -> f64 {
+        if self.makeup_gain > 0.0 { relief(p_tank - self.makeup_crack - p, 0.0, self.makeup_gain, self.makeup_band) } else { 0.0 }
+    }
+
     /// A chamber's effective bulk modulus (Pa) at pressure p and volume V
     /// (hose included), the oil's β(p) in series with the hose's and the
     /// tube wall's compliances (docs/model.md §10.2):

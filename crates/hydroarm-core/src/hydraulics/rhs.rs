@@ -98,6 +98,10 @@ pub struct Aux {
     pub q_relief_a: [f64; MAX_LINKS],
     /// Relief flow of the B line.
     pub q_relief_b: [f64; MAX_LINKS],
+    /// Make-up (anti-cavitation) flows from tank into the A and B lines.
+    pub q_makeup_a: [f64; MAX_LINKS],
+    /// Make-up flow into the B line.
+    pub q_makeup_b: [f64; MAX_LINKS],
     /// The pressure force p_A A_A − p_B A_B.
     pub force: [f64; MAX_LINKS],
     /// Friction (same sign as ḋ).
@@ -215,6 +219,8 @@ impl Arm {
             q_b: [0.0; MAX_LINKS],
             q_relief_a: [0.0; MAX_LINKS],
             q_relief_b: [0.0; MAX_LINKS],
+            q_makeup_a: [0.0; MAX_LINKS],
+            q_makeup_b: [0.0; MAX_LINKS],
             force: [0.0; MAX_LINKS],
             friction: [0.0; MAX_LINKS],
             end_stop: [0.0; MAX_LINKS],
@@ -249,8 +255,9 @@ impl Arm {
             let (qra, qrb) = c.relief_flows(pa, pb);
             let q_l = c.leakage * (pa - pb);
             let (ba, bb) = (c.effective_bulk_modulus(beta(pa), va), c.effective_bulk_modulus(beta(pb), vb));
-            let dpa = ba / va * (q_pa - q_at - qra - q_l - c.area_a * v);
-            let dpb = bb / vb * (q_pb - q_bt - qrb + q_l + c.area_b * v);
+            let (qma, qmb) = (c.makeup_flow(pa, p_t), c.makeup_flow(pb, p_t));
+            let dpa = ba / va * (q_pa - q_at - qra - q_l - c.area_a * v + qma);
+            let dpb = bb / vb * (q_pb - q_bt - qrb + q_l + c.area_b * v + qmb);
             dy[l.pa + i] = dpa;
             dy[l.pb + i] = dpb;
             let f_p = pa * c.area_a - pb * c.area_b;
@@ -260,7 +267,10 @@ impl Arm {
             supply_out += q_pa + q_pb;
             // Energy rates.
             e[1] += (p_s - pa) * q_pa + (pa - p_t) * q_at + (p_s - pb) * q_pb + (pb - p_t) * q_bt + (pa - p_t) * qra + (pb - p_t) * qrb;
-            e[2] += p_t * (q_at + q_bt + qra + qrb);
+            // Make-up oil comes from tank (its p_T back out of the tank's
+            // share) through the check valve's drop p_T − p.
+            e[1] += (p_t - pa) * qma + (p_t - pb) * qmb;
+            e[2] += p_t * (q_at + q_bt + qra + qrb - qma - qmb);
             e[3] += if ba > 0.0 { pa * va / ba * dpa } else { 0.0 } + if bb > 0.0 { pb * vb / bb * dpb } else { 0.0 };
             e[4] += (pa - pb) * q_l;
             e[5] += f_p * v;
@@ -270,6 +280,8 @@ impl Arm {
             aux.q_b[i] = q_pb - q_bt;
             aux.q_relief_a[i] = qra;
             aux.q_relief_b[i] = qrb;
+            aux.q_makeup_a[i] = qma;
+            aux.q_makeup_b[i] = qmb;
             aux.force[i] = f_p;
             aux.friction[i] = f_f;
             aux.end_stop[i] = f_s;

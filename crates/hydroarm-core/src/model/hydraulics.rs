@@ -37,6 +37,12 @@ pub(crate) struct Cyl {
     pub hose: f64,
     pub inv_beta_hose: f64,
     pub inv_beta_wall: f64,
+    /// Make-up check valves from tank (both lines): the flow
+    /// (Q_m/Δp_m) w softplus((p_T − Δp_c − p)/w), w = 0.1 Δp_m; gain 0:
+    /// none.
+    pub makeup_gain: f64,
+    pub makeup_crack: f64,
+    pub makeup_band: f64,
     pub viscous: f64,
     pub coulomb: f64,
     pub stiction: f64,
@@ -68,6 +74,9 @@ impl Cyl {
         hose: 0.0,
         inv_beta_hose: 0.0,
         inv_beta_wall: 0.0,
+        makeup_gain: 0.0,
+        makeup_crack: 0.0,
+        makeup_band: 1.0,
         viscous: 0.0,
         coulomb: 0.0,
         stiction: 0.0,
@@ -209,6 +218,18 @@ fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: 
     };
     let inv_beta_hose = inv_beta("hose_bulk_modulus", h.hose_bulk_modulus)?;
     let inv_beta_wall = inv_beta("wall_bulk_modulus", h.wall_bulk_modulus)?;
+    let (makeup_gain, makeup_crack, makeup_band) = match &h.anti_cavitation {
+        None => (0.0, 0.0, 1.0),
+        Some(a) => {
+            let crack = a.cracking_pressure.unwrap_or(3e4);
+            non_negative(f("anti_cavitation.cracking_pressure"), crack, "Pa")?;
+            let q = a.nominal_flow.unwrap_or(v.nominal_flow);
+            positive(f("anti_cavitation.nominal_flow"), q, "m^3/s")?;
+            let dp = a.nominal_pressure_drop.unwrap_or(1e5);
+            positive(f("anti_cavitation.nominal_pressure_drop"), dp, "Pa")?;
+            (q / dp, crack, 0.1 * dp)
+        }
+    };
     let (relief_on_a, relief_on_b) = match h.relief_valves {
         ReliefValves::Both => (1.0, 1.0),
         ReliefValves::A => (1.0, 0.0),
@@ -236,6 +257,9 @@ fn compile_cylinder(h: &CylinderHydraulics, stroke: [f64; 2], p_supply: f64, f: 
         hose: h.hose_volume,
         inv_beta_hose,
         inv_beta_wall,
+        makeup_gain,
+        makeup_crack,
+        makeup_band,
         viscous: fr.viscous,
         coulomb: fr.coulomb,
         stiction,
