@@ -171,3 +171,55 @@ fn implausible_values_load_with_a_warning_naming_the_field() {
     let e = Arm::from_description(d).unwrap_err().to_string();
     assert!(e.contains("links[0].cylinder.hydraulics.wall_bulk_modulus"), "{e}");
 }
+
+/// The boom cylinder retracting at 0.1 m/s when its valve is shut: the
+/// rod side, expanding with no oil to fill it, falls towards zero pressure
+/// (the oil's stiffness vanishing there, §10.2: cavitation) unless a
+/// make-up check valve feeds it from tank. (min p_B over the run, Pa; the
+/// make-up flows and the energy ledger.)
+fn boom_stopped_while_lowering(makeup: bool) -> (f64, f64, f64, f64) {
+    let mut d = excavator();
+    if makeup {
+        d.links[0].cylinder.hydraulics.as_mut().unwrap().anti_cavitation = Some(hydroarm::description::AntiCavitation { cracking_pressure: None, nominal_flow: None, nominal_pressure_drop: None });
+    }
+    let arm = Arm::from_description(d).unwrap();
+    let hold = arm.hydraulic_inverse_dynamics(&Q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let qd = [0.0, -0.1, 0.0, 0.0];
+    let y0 = arm.hydraulic_state(&Q, &qd, hold.p_a(), hold.p_b(), None).unwrap();
+    let closed = |_t: f64, _q: &Coords, _qd: &Coords, _pa: &[f64], _pb: &[f64]| -> Result<Command, Infallible> { Ok(Command::closed(3)) };
+    let opts = ValveSimOptions::default().t_eval((0..=200).map(|i| 0.0005 * i as f64).collect());
+    let sim = arm.simulate_valves(closed, (0.0, 0.1), &y0, &opts).unwrap();
+    assert!(matches!(sim.status, SimStatus::Completed), "{}", sim.status);
+    let min_pb = sim.p_b.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let makeup_max = sim.aux.iter().map(|a| a.q_makeup_b[0]).fold(0.0, f64::max);
+    let e = sim.energies.last().unwrap();
+    (min_pb, makeup_max, e[0], e[1] + e[2] + e[3] + e[4] + e[5])
+}
+
+#[test]
+fn a_make_up_valve_keeps_a_stopped_cylinder_from_cavitating() {
+    let (bare, q0, _, _) = boom_stopped_while_lowering(false);
+    let (fed, q1, pump, hyd) = boom_stopped_while_lowering(true);
+    let p_t = 1e5;
+    eprintln!("boom stopped while lowering: min p_B {bare:.3e} Pa without make-up, {fed:.3e} Pa with (peak make-up flow {q1:.3e} m^3/s)");
+    assert_eq!(q0, 0.0);
+    assert!(bare < 0.05 * p_t, "without the valve the rod side should cavitate: min p_B = {bare} Pa");
+    // With it the line stays within a few cracking pressures of the tank's.
+    assert!(fed > p_t - 3e4 - 0.5e5, "min p_B = {fed} Pa");
+    assert!(q1 > 0.0);
+    // The law, written here: (Q_m/Δp_m) w ln(1 + e^((p_T − Δp_c − p)/w))
+    // (ln_1p: far shut the flow is tiny and ln(1 + x) would round it),
+    // w = 0.1 Δp_m, Q_m the valve's nominal flow, Δp_c 3e4, Δp_m 1e5.
+    let mut d = excavator();
+    d.links[0].cylinder.hydraulics.as_mut().unwrap().anti_cavitation = Some(hydroarm::description::AntiCavitation { cracking_pressure: Some(5e4), nominal_flow: Some(2e-3), nominal_pressure_drop: None });
+    let arm = Arm::from_description(d).unwrap();
+    for pb in [2e3, 2e4, 5e4, 2e5] {
+        let (_, _, aux) = rates(&arm, 5e6, pb, &[0.0; 4]);
+        let w = 0.1 * 1e5;
+        let want = 2e-3 / 1e5 * w * ((p_t - 5e4 - pb) / w).exp().ln_1p();
+        assert!((aux.q_makeup_b[0] - want).abs() <= 1e-12 * want.max(1e-12), "p_B {pb}: {} vs {want}", aux.q_makeup_b[0]);
+        assert_eq!(aux.q_makeup_a[1], 0.0);
+    }
+    // The hydraulic side of the ledger still closes (pump work 0: valves shut).
+    assert!((pump - hyd).abs() <= 1e-6 * hyd.abs().max(1.0), "pump {pump} vs {hyd}");
+}
