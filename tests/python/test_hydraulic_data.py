@@ -64,3 +64,19 @@ def test_implausible_values_warn_with_the_field(path, value, field, tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert f"warning: arm.json: {field}" in r.stderr
+
+
+def test_make_up_flows_in_a_valve_simulation():
+    # The boom retracting at 0.1 m/s with every valve shut: its rod side
+    # cavitates (pressure towards 0) unless a make-up valve feeds it.
+    q, qd = np.array([0.0, 0.2, 0.25, 0.2]), np.array([0.0, -0.1, 0.0, 0.0])
+    runs = {}
+    for makeup in (False, True):
+        d = excavator_dict()
+        if makeup:
+            d["links"][0]["cylinder"]["hydraulics"]["anti_cavitation"] = {"cracking_pressure": 3e4}
+        arm = hydroarm.Arm.from_dict(d)
+        runs[makeup] = arm.simulate(q, qd, 0.05, valves=np.zeros(3))
+    bare, fed = runs[False], runs[True]
+    assert np.all(bare.q_makeup_b == 0) and bare.p_b[:, 0].min() < 5e3
+    assert fed.q_makeup_b[:, 0].max() > 0 and fed.p_b[:, 0].min() > 3e4
