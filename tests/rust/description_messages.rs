@@ -138,3 +138,24 @@ fn every_link_error_names_the_link() {
     assert!(e.starts_with("links[0].pivot = \"nowhere\" is invalid: "), "{e}");
     assert!(e.contains("(lift_boom)"), "{e}");
 }
+
+/// A description given as JSON (a Python dict goes this way) names the
+/// path of the field a parse error is at, not only its line and column.
+#[test]
+fn a_json_parse_error_names_the_field_path() {
+    let arm = Arm::preset("compact-excavator").unwrap();
+    let json = arm.description().to_json_string().unwrap();
+    for (from, to, path) in [
+        ("\"mode\": \"left\"", "\"mode\": \"sideways\"", "links[0].cylinder.mode"),
+        ("\"bore\": 0.075", "\"bore\": \"wide\"", "links[1].cylinder.hydraulics.bore"),
+        ("\"rocker_length\": 0.24", "\"rocker_lenght\": 0.24", "links[2].linkage"),
+    ] {
+        assert_eq!(json.matches(from).count(), 1, "{from}");
+        let err = Description::from_json_str(&json.replacen(from, to, 1)).unwrap_err();
+        assert!(matches!(err, Error::ParameterFile(_)), "{err}");
+        assert!(err.to_string().contains(path), "{path}: {err}");
+    }
+    // Text after the description is still refused.
+    assert!(Description::from_json_str(&format!("{json} x")).is_err());
+    assert!(Description::from_json_str(&json).is_ok());
+}

@@ -434,9 +434,22 @@ impl Description {
         toml::from_str(text).map_err(|e| crate::Error::ParameterFile(format!("TOML: {e}")))
     }
 
-    /// Parses JSON (no validation).
+    /// Parses JSON (no validation). An error names the path of the field
+    /// it is at (e.g. `links[0].cylinder.mode: unknown variant ...`).
     pub fn from_json_str(text: &str) -> crate::Result<Self> {
-        serde_json::from_str(text).map_err(|e| crate::Error::ParameterFile(format!("JSON: {e}")))
+        let mut de = serde_json::Deserializer::from_str(text);
+        let d: Description = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path.is_empty() || path == "." {
+                crate::Error::ParameterFile(format!("JSON: {inner}"))
+            } else {
+                crate::Error::ParameterFile(format!("JSON: {path}: {inner}"))
+            }
+        })?;
+        // Text after the description is an error, as serde_json::from_str has it.
+        de.end().map_err(|e| crate::Error::ParameterFile(format!("JSON: {e}")))?;
+        Ok(d)
     }
 
     /// The description as TOML.
