@@ -38,10 +38,11 @@ def test_new_fields_load_and_round_trip():
     assert 0 < abs(dy[i]) < abs(dy0[i])
 
 
-def test_a_bad_relief_choice_lists_the_valid_ones():
+def test_a_bad_relief_choice_names_the_field_and_the_valid_ones():
     d = excavator_dict()
     d["links"][1]["cylinder"]["hydraulics"]["relief_valves"] = "sometimes"
-    with pytest.raises(hydroarm.ParameterFileError, match="`sometimes`, expected one of `both`, `a`, `b`, `none`"):
+    with pytest.raises(hydroarm.ParameterFileError,
+                       match=r"links\[1\]\.cylinder\.hydraulics\.relief_valves: unknown variant `sometimes`, expected one of `both`, `a`, `b`, `none`"):
         hydroarm.Arm.from_dict(d)
 
 
