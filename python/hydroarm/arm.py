@@ -862,6 +862,22 @@ class Arm:
                 return r
         return batch_result(self._native.gravity(self._q(q, "q"), errors), errors)
 
+    def payload_derivative(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> np.ndarray:
+        """∂τ/∂m_p: the generalized forces one more kilogram of payload at the tool point needs
+        (N·m/kg for the slew, N/kg per cylinder), ``Jᵀ (Ë + g ẑ)``.
+
+        Inverse dynamics is affine in the payload mass (its inertia about the tool
+        point fixed), so ``τ(m_p + Δm) = τ(m_p) + Δm · payload_derivative``
+        exactly: for robust control and for identifying an unknown load.
+
+        Args:
+            q, qd, qdd: ``(n,)`` or ``(N, n)`` each.
+
+        Returns:
+            ``(n,)`` or ``(N, n)``.
+        """
+        return batch_result(self._native.payload_derivative(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
+
     def energy(self, q: Any, qd: Any, *, errors: str = "raise") -> Any:
         """Kinetic, potential and total energy (J) of the state.
 

@@ -104,3 +104,13 @@ def test_digging_force(excavator):
         excavator.digging_force(Q, "boom")
     with pytest.raises(OptionError, match="direction"):
         excavator.digging_force(Q, k, direction=0)
+
+
+def test_payload_derivative_is_the_slope_in_the_payload_mass(excavator):
+    rng = np.random.default_rng(3)
+    q = np.tile(Q, (5, 1))
+    qd, qdd = rng.uniform(-0.2, 0.2, (5, 4)), rng.uniform(-1, 1, (5, 4))
+    slope = excavator.payload_derivative(q, qd, qdd)
+    diff = (excavator.with_payload(40.0).inverse_dynamics(q, qd, qdd) - excavator.inverse_dynamics(q, qd, qdd)) / 40.0
+    np.testing.assert_allclose(slope, diff, rtol=1e-10, atol=1e-9)
+    assert excavator.payload_derivative(Q, np.zeros(4), np.zeros(4)).shape == (4,)

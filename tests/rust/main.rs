@@ -27,3 +27,4 @@ mod integrate_shared;
 mod stiffness;
 mod charts;
 mod hydraulic_data;
+mod payload;

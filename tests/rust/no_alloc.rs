@@ -172,6 +172,7 @@ fn exercise(c: &Case, out: &mut [Coords]) -> f64 {
         // Load charts and digging forces (docs/model.md §11).
         sink += arm.center_of_mass(q).unwrap().mass + arm.capacity_at_pose(q).unwrap().rated;
         sink += arm.digging_force(q, arm.links() - 1, 1).map(|d| d.force).unwrap_or(0.0);
+        sink += arm.payload_derivative(q, qd, qdd).unwrap()[0];
     }
     for (e, (q, _, _)) in c.targets.iter().zip(&c.states).take(3) {
         // The tool point's distance from the slew axis, its height, its

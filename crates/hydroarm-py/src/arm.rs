@@ -442,6 +442,14 @@ impl PyArm {
         self.each(py, "gravity", [(q, "q")], &[self.n], errors, kernel::gravity)
     }
 
+    /// ∂τ/∂m_p, the payload mass's share of inverse dynamics: (n,) or (N, n).
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn payload_derivative<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "payload derivative", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, |a, [q, qd, qdd], out| {
+            put(out, &a.payload_derivative(q, qd, qdd)?)
+        })
+    }
+
     /// (kinetic, potential, total) energy, J: (3,) or (N, 3).
     #[pyo3(signature = (q, qd, errors=None))]
     fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {

@@ -5,6 +5,7 @@
 //! - [`closure`]: loop closure z(q), its rates and R;
 //! - [`kinematics`]: named points, the tool's pose, Jacobian and rates;
 //! - [`mass`]: the mass and centre of mass of a pose (tipping);
+//! - [`payload`]: ∂τ/∂m_p, the payload mass's share of inverse dynamics;
 //! - [`ik`]: inverse kinematics, every branch;
 //! - [`dynamics`]: inverse and forward dynamics, λ, pin forces, energies;
 //! - `rnea`: the recursive Newton–Euler route for arms with local loops;
@@ -22,5 +23,6 @@ pub mod dynamics;
 pub mod ik;
 pub mod kinematics;
 pub mod mass;
+pub mod payload;
 pub(crate) mod rnea;
 pub mod state;
