@@ -25,8 +25,9 @@ const PITCH_SAMPLES: usize = 24;
 /// Golden-section steps refining the best sampled pitch: the bracket of
 /// two samples (30°) shrinks by 0.618²⁰, to about 3.4e-5 rad.
 const PITCH_REFINE_STEPS: usize = 20;
-/// Where no sampled pitch reaches a point that some pitch was near to
-/// reaching, each step is scanned again at this many finer pitches (3.75°).
+/// Where no sampled pitch reaches a point, the steps on both sides of each
+/// sample that came near are scanned again at this many finer pitches
+/// (3.75°).
 const FINE_PER_STEP: usize = 4;
 
 /// Which limit sets the rated capacity.
@@ -153,19 +154,29 @@ impl Arm {
             }
             None => {
                 let step = 2.0 * PI / PITCH_SAMPLES as f64;
-                for i in 0..PITCH_SAMPLES {
-                    let p = -PI + step * i as f64;
-                    search.solutions(self, self.ik_with_pitch(&target, p), None);
+                // How near each sampled pitch came (5: it reached).
+                let mut near = [0u8; PITCH_SAMPLES];
+                for (i, n) in near.iter_mut().enumerate() {
+                    let sols = self.ik_with_pitch(&target, -PI + step * i as f64);
+                    *n = sols.as_ref().map_or_else(nearness, |_| 5);
+                    search.solutions(self, sols, None);
                 }
                 // Near the edge of the workspace the pitches that reach a
-                // point may span less than one step: where the point was
-                // in reach at some sampled pitch (only the strokes or the
-                // assembly refused it), scan finer before giving up.
-                if search.best.is_none() && search.why.as_ref().is_some_and(|e| nearness(e) >= 3) {
+                // point may span less than one step: where no sample
+                // reached it, scan finer on both sides of each sample that
+                // came near (only the strokes or the assembly refused it).
+                if search.best.is_none() {
+                    const FINE: usize = PITCH_SAMPLES * FINE_PER_STEP;
                     let fine = step / FINE_PER_STEP as f64;
-                    for i in 0..PITCH_SAMPLES * FINE_PER_STEP {
-                        if i % FINE_PER_STEP != 0 {
-                            search.solutions(self, self.ik_with_pitch(&target, -PI + fine * i as f64), None);
+                    let mut done = [false; FINE];
+                    for (i, _) in near.iter().enumerate().filter(|(_, n)| **n >= 3) {
+                        for off in 1..FINE_PER_STEP {
+                            for j in [(i * FINE_PER_STEP + off) % FINE, (i * FINE_PER_STEP + FINE - off) % FINE] {
+                                if !done[j] {
+                                    done[j] = true;
+                                    search.solutions(self, self.ik_with_pitch(&target, -PI + fine * j as f64), None);
+                                }
+                            }
                         }
                     }
                 }
