@@ -503,19 +503,9 @@ def _run_processes(workers: int, base: Any, plan: _Plan, X: np.ndarray, starts: 
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    out = []
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
         futures = [ex.submit(_evaluate_chunk, base, plan, s, X[s:s + size]) for s in starts]
-        try:
-            for fut in as_completed(futures):
-                r = fut.result()
-                out.append(r)
-                if bar is not None:
-                    bar.update(len(r["reasons"]))
-        finally:
-            for fut in futures:
-                fut.cancel()
-    return out
+        return _gather(futures, as_completed, bar, lambda: [f.cancel() for f in futures])
 
 
 def _run_dask(client: Any, base: Any, plan: _Plan, X: np.ndarray, starts: List[int], size: int, bar: Any) -> List[Dict[str, Any]]:
@@ -524,6 +514,12 @@ def _run_dask(client: Any, base: Any, plan: _Plan, X: np.ndarray, starts: List[i
 
     base_f = client.scatter(base, broadcast=True, hash=False)
     futures = [client.submit(_evaluate_chunk, base_f, plan, s, X[s:s + size], pure=False) for s in starts]
+    return _gather(futures, as_completed, bar, lambda: client.cancel(futures))
+
+
+def _gather(futures: List[Any], as_completed: Any, bar: Any, cancel: Any) -> List[Dict[str, Any]]:
+    """The chunks' results as they complete (either executor's futures), the
+    progress bar advanced per design; what is left is cancelled on the way out."""
     out = []
     try:
         for fut in as_completed(futures):
@@ -532,7 +528,7 @@ def _run_dask(client: Any, base: Any, plan: _Plan, X: np.ndarray, starts: List[i
             if bar is not None:
                 bar.update(len(r["reasons"]))
     finally:
-        client.cancel(futures)
+        cancel()
     return out
 
 

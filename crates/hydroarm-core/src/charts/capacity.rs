@@ -19,6 +19,9 @@ pub const RATED_HYDRAULIC_SHARE: f64 = 0.87;
 /// … and this share of the tipping load.
 pub const RATED_TIPPING_SHARE: f64 = 0.75;
 
+/// What a lift capacity says to an arm without hydraulic data.
+const NEEDS_HYDRAULICS: &str = "a lift capacity needs each cylinder's relief pressure and areas: add a [hydraulics] circuit and each cylinder's hydraulics to the description";
+
 /// Pitches sampled over a full turn before the best is refined, for a free
 /// tool pitch (`Arm::lift_capacity`).
 const PITCH_SAMPLES: usize = 24;
@@ -89,7 +92,7 @@ impl Arm {
     /// Errors: as [`Arm::gravity`]; [`Error::InvalidOption`] named
     /// `"hydraulics"` for an arm without hydraulic data.
     pub fn capacity_at_pose(&self, q: &(impl AsCoords + ?Sized)) -> Result<Capacity> {
-        let h = hydraulic_data(self, "a lift capacity needs each cylinder's relief pressure and areas: add a [hydraulics] circuit and each cylinder's hydraulics to the description")?;
+        let h = hydraulic_data(self, NEEDS_HYDRAULICS)?;
         let q = q.coords();
         let d = self.strokes("q", q)?;
         let w = self.holding(d)?;
@@ -134,7 +137,7 @@ impl Arm {
     /// reaches the point (the reason of the pose nearest to one); as
     /// [`Arm::capacity_at_pose`].
     pub fn lift_capacity(&self, reach: f64, height: f64, slew: f64, pitch: Option<f64>) -> Result<Capacity> {
-        hydraulic_data(self, "a lift capacity needs each cylinder's relief pressure and areas: add a [hydraulics] circuit and each cylinder's hydraulics to the description")?;
+        hydraulic_data(self, NEEDS_HYDRAULICS)?;
         check_finite("reach, height, slew", &[reach, height, slew])?;
         if !(reach > 0.0) {
             return Err(Error::InvalidOption { name: "reach", value: reach, requirement: "must be > 0 m (the tool point's distance from the slew axis)" });
@@ -180,22 +183,22 @@ impl Arm {
                         }
                     }
                 }
-                if let Some((_, p0, branch)) = search.best.as_ref().map(|(c, _, b)| (c.rated, c.pitch, *b)) {
+                if let Some((p0, branch)) = search.best.as_ref().map(|(c, b)| (c.pitch, *b)) {
                     search.refine(self, &target, p0 - step, p0 + step, branch);
                 }
             }
         }
         match search.best {
-            Some((c, _, _)) => Ok(c),
+            Some((c, _)) => Ok(c),
             None => Err(search.why.unwrap_or(Error::Unreachable { x: target[0], y: target[1], z: target[2], why: Unreachable::OutOfReach })),
         }
     }
 }
 
-/// The best pose found so far (its capacity, the rated capacity it is
-/// ranked by, its branch), and the most telling error.
+/// The best pose found so far (its capacity, ranked by the rated
+/// capacity, and its branch), and the most telling error.
 struct Search {
-    best: Option<(Capacity, f64, Branch)>,
+    best: Option<(Capacity, Branch)>,
     why: Option<Error>,
 }
 
@@ -237,8 +240,8 @@ impl Search {
                         Err(e) => self.keep_error(e),
                         Ok(c) => {
                             top = top.max(c.rated);
-                            if self.best.as_ref().is_none_or(|(_, r, _)| c.rated > *r) {
-                                self.best = Some((c, c.rated, b));
+                            if self.best.as_ref().is_none_or(|(b, _)| c.rated > b.rated) {
+                                self.best = Some((c, b));
                             }
                         }
                     }

@@ -63,7 +63,6 @@ impl Arm {
     pub fn digging_force(&self, q: &(impl AsCoords + ?Sized), k: usize, direction: i32) -> Result<DiggingForce> {
         let h = hydraulic_data(self, "a digging force needs the cylinders' relief pressures and areas: add a [hydraulics] circuit and each cylinder's hydraulics to the description")?;
         let q = q.coords();
-        crate::error::check_input("q", q, self.m.n())?;
         let kk = self.m.k;
         if k >= kk {
             return Err(Error::InvalidOption { name: "cylinder", value: k as f64, requirement: "must be the index of one of the arm's cylinders (0 to K-1)" });
