@@ -49,6 +49,7 @@ extern crate alloc;
 // hydraulics → integrate → simulate → presets → paper.
 mod prelude;
 pub mod fixed;
+mod scalar;
 mod planar;
 mod error;
 #[cfg(feature = "std")]
@@ -64,12 +65,13 @@ pub mod simulate;
 pub mod presets;
 pub mod paper;
 
-pub use algorithms::{check_route, closure, dynamics, ik, kinematics, mass, state};
+pub use algorithms::{check_route, closure, derivatives, dynamics, ik, kinematics, mass, state};
 
 pub use closure::Closure;
 pub use fixed::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
 pub use description::{Description, Payload, Side, Warning};
 pub use dynamics::{Energy, PinForces};
+pub use derivatives::{ForwardDynamicsDerivatives, InverseDynamicsDerivatives};
 pub use error::{Error, LoopRef, Name, Result, Triangle, Unreachable};
 pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Method, Reach};
 pub use hydraulics::inverse::HydraulicForces;

@@ -102,7 +102,7 @@ impl Arm {
                 let b = if j.p_link == k {
                     (j.p - t.pivot).norm()
                 } else {
-                    match sweep::<0, MAX_LINKS, false, _>(&self.m, &d[..k.max(1)], &[], &[], &mut NoBodies) {
+                    match sweep::<0, MAX_LINKS, false, _, _>(&self.m, &d[..k.max(1)], &[], &[], &mut NoBodies) {
                         Ok(s) => {
                             let base = Frame::<0>::fixed(self.m.base_origin);
                             let p = s.link(&base, j.p_link).position(&j.p);
@@ -120,7 +120,7 @@ impl Arm {
     /// Whether loop k closes (positions only) at strokes `d`, and if so its
     /// smallest |sin μ|.
     fn loop_sin_mu(&self, d: &[f64], k: usize) -> Option<f64> {
-        let s = sweep::<0, MAX_LINKS, false, _>(&self.m, &d[..=k], &[], &[], &mut NoBodies).ok()?;
+        let s = sweep::<0, MAX_LINKS, false, _, _>(&self.m, &d[..=k], &[], &[], &mut NoBodies).ok()?;
         Some(s.loops[k].min_sin_mu().0)
     }
 
@@ -195,7 +195,7 @@ impl Arm {
                 }
                 // An upstream combination at which an upstream loop cannot
                 // close says nothing about this loop.
-                if k > 0 && sweep::<0, MAX_LINKS, false, _>(&self.m, &d[..k], &[], &[], &mut NoBodies).is_err() {
+                if k > 0 && sweep::<0, MAX_LINKS, false, _, _>(&self.m, &d[..k], &[], &[], &mut NoBodies).is_err() {
                     continue;
                 }
                 for i in 0..SCAN_SAMPLES {

@@ -159,7 +159,7 @@ impl Arm {
     pub fn closure(&self, q: &(impl AsCoords + ?Sized)) -> Result<Closure> {
         let q = q.coords();
         let d = self.strokes("q", q)?;
-        let swept = sweep::<0, MAX_LINKS, false, _>(&self.m, d, &[], &[], &mut NoBodies)?;
+        let swept = sweep::<0, MAX_LINKS, false, _, _>(&self.m, d, &[], &[], &mut NoBodies)?;
         Ok(self.closure_of(q, swept))
     }
 
@@ -220,7 +220,7 @@ impl Arm {
     /// The rates sweep for dependent coordinates: each loop's frames.
     fn z_rates<const K: usize>(&self, d: &[f64], dd: &[f64], ddd: &[f64]) -> Result<(Swept<K, K>, LoopRates<K>)> {
         let mut lr = LoopRates { cyl: [Frame::ZERO; K], rocker: [Frame::ZERO; K], coupler: [Frame::ZERO; K] };
-        let s = sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut lr)?;
+        let s = sweep::<K, K, true, _, _>(&self.m, d, dd, ddd, &mut lr)?;
         Ok((s, lr))
     }
 

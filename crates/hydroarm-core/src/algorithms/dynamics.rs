@@ -25,6 +25,7 @@ use crate::error::{check_input, check_result, Error, Result};
 use crate::model::{Drive, MassProps, Mechanism};
 use crate::planar::{cross, perp, V2};
 use crate::pass::kane::{sweep, Frame, Part, Swept, Visit};
+use crate::scalar::Real;
 use crate::Vector3;
 
 /// Kinetic, potential and total energy of a state (J), docs/model.md §4.
@@ -81,41 +82,42 @@ impl core::ops::Deref for PinForces {
 
 /// The Kane accumulator: τ = Σ (∂x/∂q)ᵀ Q over the bodies, and with `MASS`
 /// the projected mass matrix from the same partials.
-pub(crate) struct Kane<const K: usize, const MASS: bool> {
+pub(crate) struct Kane<const K: usize, const MASS: bool, T = f64> {
     pub g: f64,
-    pub w1: f64,
-    pub al1: f64,
-    pub tau1: f64,
-    pub tau: [f64; K],
-    pub m11: f64,
-    pub mbar: [[f64; K]; K],
+    pub w1: T,
+    pub al1: T,
+    pub tau1: T,
+    pub tau: [T; K],
+    pub m11: T,
+    pub mbar: [[T; K]; K],
 }
 
-impl<const K: usize, const MASS: bool> Kane<K, MASS> {
+impl<const K: usize, const MASS: bool, T: Real> Kane<K, MASS, T> {
     #[inline(always)]
-    pub fn new(m: &Mechanism, w1: f64, al1: f64, g: f64) -> Self {
-        Kane { g, w1, al1, tau1: m.base_slew_moment * al1, tau: [0.0; K], m11: m.base_slew_moment, mbar: [[0.0; K]; K] }
+    pub fn new(m: &Mechanism, w1: T, al1: T, g: f64) -> Self {
+        let z = T::cst(0.0);
+        Kane { g, w1, al1, tau1: al1 * m.base_slew_moment, tau: [z; K], m11: T::cst(m.base_slew_moment), mbar: [[z; K]; K] }
     }
 
     /// One body's Lagrange operator (module docs), with its centre's state.
     /// Returns (Q_ρ, Q_h), Q_φ and the centre.
     #[inline(always)]
-    pub fn add(&mut self, f: &Frame<K>, mp: &MassProps) -> (V2, f64, V2) {
+    pub fn add(&mut self, f: &Frame<K, T>, mp: &MassProps) -> (V2<T>, T, V2<T>) {
         let c = f.point(&mp.com);
         let (rho, rd) = (c.x[0], c.v[0]);
         let (is, dis) = mp.slew_moment(&f.rot);
         let (w1, w1sq) = (self.w1, self.w1 * self.w1);
-        self.tau1 += (mp.m * rho * rho + is) * self.al1 + (2.0 * mp.m * rho * rd + dis * f.w) * w1;
-        let q = V2::new(mp.m * (c.a[0] - rho * w1sq), mp.m * (c.a[1] + self.g));
-        let q_phi = mp.izz * f.al - 0.5 * w1sq * dis;
+        self.tau1 += (rho * mp.m * rho + is) * self.al1 + (rho * (mp.m * 2.0) * rd + dis * f.w) * w1;
+        let q = V2::new((c.a[0] - rho * w1sq) * mp.m, (c.a[1] + self.g) * mp.m);
+        let q_phi = f.al * mp.izz - w1sq * 0.5 * dis;
         for i in 0..K {
             self.tau[i] += c.d[i].dot(&q) + f.d_phi[i] * q_phi;
         }
         if MASS {
-            self.m11 += mp.m * rho * rho + is;
+            self.m11 += rho * mp.m * rho + is;
             for i in 0..K {
                 for j in i..K {
-                    let v = mp.m * c.d[i].dot(&c.d[j]) + mp.izz * f.d_phi[i] * f.d_phi[j];
+                    let v = c.d[i].dot(&c.d[j]) * mp.m + f.d_phi[i] * mp.izz * f.d_phi[j];
                     self.mbar[i][j] += v;
                 }
             }
@@ -124,11 +126,11 @@ impl<const K: usize, const MASS: bool> Kane<K, MASS> {
     }
 }
 
-impl<const K: usize, const MASS: bool> Visit<K> for Kane<K, MASS> {
+impl<const K: usize, const MASS: bool, T: Real> Visit<K, T> for Kane<K, MASS, T> {
     const BODIES: bool = true;
     const STATES: bool = false;
     #[inline(always)]
-    fn body(&mut self, _k: usize, _part: Part, f: &Frame<K>, mp: &MassProps) {
+    fn body(&mut self, _k: usize, _part: Part, f: &Frame<K, T>, mp: &MassProps) {
         self.add(f, mp);
     }
 }
@@ -173,11 +175,11 @@ impl<const K: usize, const STATES: bool> Visit<K> for EnergySums<STATES> {
     }
 }
 
-/// Solves A x = b for a symmetric positive definite A (upper triangle
-/// given) by Cholesky; `None` where a pivot is not positive (NaN included).
+/// The Cholesky factor L (L Lᵀ = A, lower triangle) of a symmetric positive
+/// definite A (upper triangle given); `None` where a pivot is not positive
+/// (NaN included).
 #[inline(always)]
-pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]> {
-    // L Lᵀ = A, lower triangle in l.
+pub(crate) fn cholesky_factor<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
     let mut l = [[0.0; K]; K];
     for j in 0..K {
         let mut d = a[j][j];
@@ -198,6 +200,12 @@ pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) ->
             l[i][j] = s * inv;
         }
     }
+    Some(l)
+}
+
+/// x = A⁻¹ b from A's Cholesky factor L ([`cholesky_factor`]).
+#[inline(always)]
+pub(crate) fn cholesky_apply<const K: usize>(l: &[[f64; K]; K], b: &[f64; K]) -> [f64; K] {
     let mut y = [0.0; K];
     for i in 0..K {
         let mut s = b[i];
@@ -214,7 +222,14 @@ pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) ->
         }
         x[i] = s / l[i][i];
     }
-    Some(x)
+    x
+}
+
+/// Solves A x = b for a symmetric positive definite A (upper triangle
+/// given) by Cholesky; `None` where a pivot is not positive (NaN included).
+#[inline(always)]
+pub(crate) fn cholesky_solve<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]> {
+    cholesky_factor(a).map(|l| cholesky_apply(&l, b))
 }
 
 /// q̈ from M̄ q̈ = τq − (C̄q̇ + Ḡ) (paper eq. (22)): the slew's row by its
@@ -258,7 +273,7 @@ impl Arm {
         let ddd = self.strokes("qdd", qdd)?;
         let (w1, al1) = self.slew_rates(qd, qdd);
         let mut acc = Kane::<K, MASS>::new(&self.m, w1, al1, g);
-        sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut acc)?;
+        sweep::<K, K, true, _, _>(&self.m, d, dd, ddd, &mut acc)?;
         Ok(acc)
     }
 
@@ -270,7 +285,7 @@ impl Arm {
         let dd = self.strokes("qd", qd)?;
         let ddd = self.strokes("qdd", qdd)?;
         let (w1, al1) = self.slew_rates(qd, qdd);
-        crate::algorithms::rnea::rnea::<K, MASS>(&self.m, d, dd, ddd, w1, al1, g)
+        crate::algorithms::rnea::rnea::<K, MASS, f64>(&self.m, d, dd, ddd, w1, al1, g)
     }
 
     /// (τ1, F) in q's order.
@@ -406,7 +421,7 @@ impl Arm {
         // Velocities only (no partials: T and V need none), over exactly K
         // slots so the pass unrolls.
         with_links!(self.m.k, K => {
-            sweep::<0, K, true, _>(&self.m, d, dd, &zero[..K], &mut en)?;
+            sweep::<0, K, true, _, _>(&self.m, d, dd, &zero[..K], &mut en)?;
         });
         en.energy()
     }
@@ -418,7 +433,7 @@ impl Arm {
         let dd = self.strokes("qd", qd)?;
         let mut en = EnergySums::<true>::new(&self.m, qd);
         let zero = [0.0; MAX_LINKS];
-        let swept = sweep::<0, MAX_LINKS, true, _>(&self.m, d, dd, &zero[..d.len()], &mut en)?;
+        let swept = sweep::<0, MAX_LINKS, true, _, _>(&self.m, d, dd, &zero[..d.len()], &mut en)?;
         Ok((en.energy()?, swept))
     }
 
@@ -453,7 +468,7 @@ impl Arm {
         let (c1, s1) = self.slew_cs(q);
         let (lambda, out) = with_links!(self.m.k, K => {
             let mut acc = LoopSums::<K> { kane: Kane::new(&self.m, w1, al1, self.m.g), parts: [[Sums::ZERO; 4]; K], frames: [[Frame::ZERO; 3]; K] };
-            let swept = sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut acc)?;
+            let swept = sweep::<K, K, true, _, _>(&self.m, d, dd, ddd, &mut acc)?;
             self.solve_lambda(d, &swept, &acc, pins, c1, s1)
         });
         check_result("constraint forces", &lambda)?;

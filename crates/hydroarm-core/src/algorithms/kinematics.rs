@@ -99,7 +99,7 @@ impl Arm {
     pub fn ee_position(&self, q: &(impl AsCoords + ?Sized)) -> Result<Vector3> {
         let q = q.coords();
         let d = self.strokes("q", q)?;
-        let s = sweep::<0, MAX_LINKS, false, _>(&self.m, d, &[], &[], &mut NoBodies)?;
+        let s = sweep::<0, MAX_LINKS, false, _, _>(&self.m, d, &[], &[], &mut NoBodies)?;
         let (c1, s1) = self.slew_cs(q);
         Ok(self.world(&s.links[self.m.k - 1].position(&self.m.tool), c1, s1))
     }
@@ -109,7 +109,7 @@ impl Arm {
     /// bucket angle; ρ forward, h up).
     pub fn tool_pitch(&self, q: &(impl AsCoords + ?Sized)) -> Result<f64> {
         let d = self.strokes("q", q.coords())?;
-        let s = sweep::<0, MAX_LINKS, false, _>(&self.m, d, &[], &[], &mut NoBodies)?;
+        let s = sweep::<0, MAX_LINKS, false, _, _>(&self.m, d, &[], &[], &mut NoBodies)?;
         Ok(s.links[self.m.k - 1].rot.angle())
     }
 
@@ -119,7 +119,7 @@ impl Arm {
     pub fn pose(&self, q: &(impl AsCoords + ?Sized)) -> Result<Matrix4> {
         let q = q.coords();
         let d = self.strokes("q", q)?;
-        let s = sweep::<0, MAX_LINKS, false, _>(&self.m, d, &[], &[], &mut NoBodies)?;
+        let s = sweep::<0, MAX_LINKS, false, _, _>(&self.m, d, &[], &[], &mut NoBodies)?;
         let f = &s.links[self.m.k - 1];
         let (c1, s1) = self.slew_cs(q);
         let e = self.world(&f.position(&self.m.tool), c1, s1);
@@ -135,7 +135,7 @@ impl Arm {
     /// The tool point in the plane with its partials, velocity and
     /// acceleration (rates sweep, K partials).
     pub(crate) fn tool_state<const K: usize>(&self, d: &[f64], dd: &[f64], ddd: &[f64]) -> Result<(Pt<K>, Frame<K>)> {
-        let s = sweep::<K, K, true, _>(&self.m, d, dd, ddd, &mut NoBodies)?;
+        let s = sweep::<K, K, true, _, _>(&self.m, d, dd, ddd, &mut NoBodies)?;
         let f = s.links[K - 1];
         Ok((f.point(&self.m.tool), f))
     }

@@ -67,7 +67,7 @@ impl Arm {
         with_links!(self.m.k, K => {
             let mut w = Weights::<K> { m: b.m, s: (self.m.base_origin + b.com) * b.m, dh: [0.0; K] };
             let zero = [0.0; K];
-            let sw = sweep::<K, K, true, _>(&self.m, d, &zero, &zero, &mut w)?;
+            let sw = sweep::<K, K, true, _, _>(&self.m, d, &zero, &zero, &mut w)?;
             let f = &sw.links[K - 1];
             let t = f.point(&self.m.tool);
             for i in 0..K {
@@ -95,7 +95,7 @@ impl Arm {
         let b = &self.m.base_body;
         let mut w = Weights::<0> { m: b.m, s: (self.m.base_origin + b.com) * b.m, dh: [] };
         let zero = [0.0; MAX_LINKS];
-        sweep::<0, MAX_LINKS, false, _>(&self.m, d, &zero[..d.len()], &zero[..d.len()], &mut w)?;
+        sweep::<0, MAX_LINKS, false, _, _>(&self.m, d, &zero[..d.len()], &zero[..d.len()], &mut w)?;
         let c = if w.m > 0.0 { w.s / w.m } else { V2::zeros() };
         let (c1, s1) = self.slew_cs(q);
         let com = self.world(&c, c1, s1);

@@ -5,6 +5,8 @@
 //! - [`closure`]: loop closure z(q), its rates and R;
 //! - [`kinematics`]: named points, the tool's pose, Jacobian and rates;
 //! - [`mass`]: the mass and centre of mass of a pose (tipping);
+//! - [`derivatives`]: exact ∂τ/∂(q, q̇, q̈) and ∂q̈/∂(q, q̇, τ), one pass of
+//!   the real-time code over dual numbers;
 //! - [`payload`]: ∂τ/∂m_p, the payload mass's share of inverse dynamics;
 //! - [`ik`]: inverse kinematics, every branch;
 //! - [`dynamics`]: inverse and forward dynamics, λ, pin forces, energies;
@@ -19,6 +21,7 @@
 pub(crate) mod build;
 pub mod check_route;
 pub mod closure;
+pub mod derivatives;
 pub mod dynamics;
 pub mod ik;
 pub mod kinematics;

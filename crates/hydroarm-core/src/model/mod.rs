@@ -12,6 +12,7 @@ use crate::fixed::{MAX_COORDS, MAX_LINKS};
 use crate::description::{Body, Inertia};
 use crate::error::{LoopRef, Name};
 use crate::planar::{Rot, V2};
+use crate::scalar::Real;
 
 /// Mass properties of one rigid body about its centre of mass, in its own
 /// frame (docs/model.md §4).
@@ -94,9 +95,9 @@ impl MassProps {
     /// (cos, sin): I_s = xx s² + yy c² + 2 xy s c
     /// = (xx + yy)/2 − (xx − yy)/2 cos 2φ + xy sin 2φ, and dI_s/dφ.
     #[inline(always)]
-    pub fn slew_moment(&self, r: &Rot) -> (f64, f64) {
+    pub fn slew_moment<T: Real>(&self, r: &Rot<T>) -> (T, T) {
         let (c2, s2) = r.double();
-        (self.s0 - self.sa * c2 + self.sb * s2, 2.0 * (self.sa * s2 + self.sb * c2))
+        (T::cst(self.s0) - c2 * self.sa + s2 * self.sb, (s2 * self.sa + c2 * self.sb) * 2.0)
     }
 
     /// The two bodies as one (parallel-axis theorem): the same mass, first

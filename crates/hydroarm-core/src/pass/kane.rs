@@ -34,30 +34,39 @@ use crate::error::{Result, Triangle};
 use crate::pass::triangle::{close_fixed, close_moving, At, Refused};
 use crate::model::{Drive, MassProps, Mechanism, Tri};
 use crate::planar::{cross, perp, Rot, V2};
+use crate::scalar::Real;
 
 /// A frame of the arm plane: origin, rotation, and (for K > 0) the partial
 /// derivatives of both in the strokes, their velocity and acceleration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Frame<const K: usize> {
-    pub o: V2,
-    pub rot: Rot,
+pub(crate) struct Frame<const K: usize, T = f64> {
+    pub o: V2<T>,
+    pub rot: Rot<T>,
     /// ∂o/∂d_i.
-    pub d_o: [V2; K],
+    pub d_o: [V2<T>; K],
     /// ∂φ/∂d_i.
-    pub d_phi: [f64; K],
-    pub v: V2,
-    pub w: f64,
-    pub a: V2,
-    pub al: f64,
+    pub d_phi: [T; K],
+    pub v: V2<T>,
+    pub w: T,
+    pub a: V2<T>,
+    pub al: T,
 }
 
 /// A point with its partials, velocity and acceleration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Pt<const K: usize> {
-    pub x: V2,
-    pub d: [V2; K],
-    pub v: V2,
-    pub a: V2,
+pub(crate) struct Pt<const K: usize, T = f64> {
+    pub x: V2<T>,
+    pub d: [V2<T>; K],
+    pub v: V2<T>,
+    pub a: V2<T>,
+}
+
+impl<const K: usize, T: Real> Pt<K, T> {
+    /// The origin, still.
+    #[inline(always)]
+    fn zero() -> Self {
+        Pt { x: V2::zero(), d: [V2::zero(); K], v: V2::zero(), a: V2::zero() }
+    }
 }
 
 impl<const K: usize> Frame<K> {
@@ -71,19 +80,28 @@ impl<const K: usize> Frame<K> {
         a: V2::new(0.0, 0.0),
         al: 0.0,
     };
+}
+
+impl<const K: usize, T: Real> Frame<K, T> {
+    /// The still frame at the origin.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        let z = T::cst(0.0);
+        Frame { o: V2::zero(), rot: Rot::identity(), d_o: [V2::zero(); K], d_phi: [z; K], v: V2::zero(), w: z, a: V2::zero(), al: z }
+    }
 
     /// A frame fixed in the arm plane.
     #[inline(always)]
-    pub fn fixed(o: V2) -> Frame<K> {
-        Frame { o, ..Self::ZERO }
+    pub fn fixed(o: V2) -> Self {
+        Frame { o: o.lift(), ..Self::zero() }
     }
 
     /// The point at `local` in this frame.
     #[inline(always)]
-    pub fn point(&self, local: &V2) -> Pt<K> {
+    pub fn point(&self, local: &V2) -> Pt<K, T> {
         let r = self.rot.apply(local);
         let jr = perp(&r);
-        let mut d = [V2::zeros(); K];
+        let mut d = [V2::zero(); K];
         for i in 0..K {
             d[i] = self.d_o[i] + jr * self.d_phi[i];
         }
@@ -92,47 +110,47 @@ impl<const K: usize> Frame<K> {
 
     /// Only the position of the point at `local`.
     #[inline(always)]
-    pub fn position(&self, local: &V2) -> V2 {
+    pub fn position(&self, local: &V2) -> V2<T> {
         self.o + self.rot.apply(local)
     }
 
     /// The same body direction turned half round, at `at` (a rod's frame
     /// from its barrel's).
     #[inline(always)]
-    pub fn reversed_at(&self, at: &Pt<K>) -> Frame<K> {
+    pub fn reversed_at(&self, at: &Pt<K, T>) -> Self {
         Frame { o: at.x, rot: self.rot.reversed(), d_o: at.d, v: at.v, a: at.a, ..*self }
     }
 
     /// As [`Frame::two_point`] (not reversed) where 1/|b − a| is known.
     #[inline(always)]
-    pub fn two_point_len(a: &Pt<K>, b: &Pt<K>, inv_l: f64) -> Frame<K> {
+    pub fn two_point_len(a: &Pt<K, T>, b: &Pt<K, T>, inv_l: T) -> Self {
         let e = b.x - a.x;
         let inv_l2 = inv_l * inv_l;
-        let mut d_phi = [0.0; K];
+        let mut d_phi = [T::cst(0.0); K];
         for i in 0..K {
             d_phi[i] = cross(&e, &(b.d[i] - a.d[i])) * inv_l2;
         }
         let ed = b.v - a.v;
         let w = cross(&e, &ed) * inv_l2;
-        let al = (cross(&e, &(b.a - a.a)) - 2.0 * e.dot(&ed) * w) * inv_l2;
+        let al = (cross(&e, &(b.a - a.a)) - e.dot(&ed) * 2.0 * w) * inv_l2;
         Frame { o: a.x, rot: Rot { c: e[0] * inv_l, s: e[1] * inv_l }, d_o: a.d, d_phi, v: a.v, w, a: a.a, al }
     }
 
     /// The frame at `a` with its x axis along b − a (a cylinder's barrel,
     /// or a coupler); `reversed`: at `b`, x along a − b (a rod).
     #[inline(always)]
-    pub fn two_point(a: &Pt<K>, b: &Pt<K>, reversed: bool) -> Frame<K> {
+    pub fn two_point(a: &Pt<K, T>, b: &Pt<K, T>, reversed: bool) -> Self {
         let e = b.x - a.x;
         let l2 = e.norm_squared();
-        let inv_l2 = 1.0 / l2;
+        let inv_l2 = l2.recip();
         let inv_l = inv_l2.sqrt();
-        let mut d_phi = [0.0; K];
+        let mut d_phi = [T::cst(0.0); K];
         for i in 0..K {
             d_phi[i] = cross(&e, &(b.d[i] - a.d[i])) * inv_l2;
         }
         let ed = b.v - a.v;
         let w = cross(&e, &ed) * inv_l2;
-        let al = (cross(&e, &(b.a - a.a)) - 2.0 * e.dot(&ed) * w) * inv_l2;
+        let al = (cross(&e, &(b.a - a.a)) - e.dot(&ed) * 2.0 * w) * inv_l2;
         let rot = Rot { c: e[0] * inv_l, s: e[1] * inv_l };
         let at = if reversed { b } else { a };
         Frame { o: at.x, rot: if reversed { rot.reversed() } else { rot }, d_o: at.d, d_phi, v: at.v, w, a: at.a, al }
@@ -141,39 +159,39 @@ impl<const K: usize> Frame<K> {
 
 /// The length of a triangle's third side and its derivatives.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Len<const K: usize> {
-    pub l: f64,
+pub(crate) struct Len<const K: usize, T = f64> {
+    pub l: T,
     /// ∂L/∂d_i.
-    pub dl: [f64; K],
-    pub ld: f64,
-    pub ldd: f64,
+    pub dl: [T; K],
+    pub ld: T,
+    pub ldd: T,
 }
 
 /// A solved triangle.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct TriOut<const K: usize> {
+pub(crate) struct TriOut<const K: usize, T = f64> {
     /// The child's frame (origin at the pivot).
-    pub frame: Frame<K>,
+    pub frame: Frame<K, T>,
     /// The moving pin X.
-    pub x: Pt<K>,
+    pub x: Pt<K, T>,
     /// sin μ and cos μ, μ the angle from the cylinder (or coupler) P → X
     /// to the child's arm O → X (the transmission angle).
-    pub sin_mu: f64,
-    pub cos_mu: f64,
+    pub sin_mu: T,
+    pub cos_mu: T,
 }
 
 /// Closes one triangle (module docs) through [`close_moving`] and carries
 /// the partials and rates to the child's frame and its pin X.
 #[inline(always)]
-pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p: &Pt<K>, len: &Len<K>, at: &At) -> core::result::Result<TriOut<K>, Refused> {
+pub(crate) fn solve_tri<const K: usize, const RATES: bool, T: Real>(t: &Tri, o: &Pt<K, T>, p: &Pt<K, T>, len: &Len<K, T>, at: &At) -> core::result::Result<TriOut<K, T>, Refused> {
     let l = len.l;
-    let c = close_moving(t, p.x - o.x, l, 1.0 / l, at)?;
+    let c = close_moving(t, p.x - o.x, l, l.recip(), at)?;
     let (r, e) = (c.r, c.e);
     let jr = perp(&r);
-    let mut frame = Frame { o: o.x, rot: c.rot, d_o: o.d, v: o.v, a: o.a, ..Frame::ZERO };
+    let mut frame = Frame { o: o.x, rot: c.rot, d_o: o.d, v: o.v, a: o.a, ..Frame::zero() };
     let mut x = Pt { x: o.x + r, d: o.d, v: o.v, a: o.a };
     if RATES {
-        let inv_den = 1.0 / c.den;
+        let inv_den = c.den.recip();
         for i in 0..K {
             let dp = (l * len.dl[i] - e.dot(&(o.d[i] - p.d[i]))) * inv_den;
             frame.d_phi[i] = dp;
@@ -193,14 +211,14 @@ pub(crate) fn solve_tri<const K: usize, const RATES: bool>(t: &Tri, o: &Pt<K>, p
 /// A solved triangle whose side O–P is fixed in the parent's frame, with the
 /// cylinder's frame (at P, along P → X) where asked for.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct FixedOut<const K: usize> {
-    pub frame: Frame<K>,
+pub(crate) struct FixedOut<const K: usize, T = f64> {
+    pub frame: Frame<K, T>,
     /// The child's rotation relative to the parent.
-    pub rel: Rot,
+    pub rel: Rot<T>,
     /// The cylinder's direction relative to the parent.
-    pub cyl_rel: Rot,
-    pub sin_mu: f64,
-    pub cos_mu: f64,
+    pub cyl_rel: Rot<T>,
+    pub sin_mu: T,
+    pub cos_mu: T,
 }
 
 /// Closes a triangle whose fixed pin P is on the parent link (module docs)
@@ -211,25 +229,26 @@ pub(crate) struct FixedOut<const K: usize> {
 /// absolute frames follow by adding the parent's motion. `k` is the
 /// stroke's index among the partials.
 #[inline(always)]
-pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
+pub(crate) fn solve_fixed<const K: usize, const RATES: bool, T: Real>(
     t: &Tri,
-    parent: &Frame<K>,
-    len: &Len<K>,
+    parent: &Frame<K, T>,
+    len: &Len<K, T>,
     k: usize,
-    cyl: Option<(&Pt<K>, &mut Frame<K>)>,
+    cyl: Option<(&Pt<K, T>, &mut Frame<K, T>)>,
     at: &At,
-) -> core::result::Result<FixedOut<K>, Refused> {
+) -> core::result::Result<FixedOut<K, T>, Refused> {
     let l = len.l;
-    let inv_l = 1.0 / l;
+    let inv_l = l.recip();
     let c = close_fixed(t, l, inv_l, at)?;
     let (den, abc) = (c.den, c.abc);
     let o = parent.point(&t.pivot);
     let rot = parent.rot.then(&c.rot);
     let mut frame = Frame { o: o.x, rot, d_o: o.d, d_phi: parent.d_phi, v: o.v, w: parent.w, a: o.a, al: parent.al };
     let cyl_rel = Rot { c: c.e.x * inv_l, s: c.e.y * inv_l };
-    let (mut th1, mut thd, mut thdd) = (0.0, 0.0, 0.0);
+    let z = T::cst(0.0);
+    let (mut th1, mut thd, mut thdd) = (z, z, z);
     if RATES {
-        let inv_den = 1.0 / den;
+        let inv_den = den.recip();
         th1 = l * inv_den;
         thd = th1 * len.ld;
         thdd = (len.ld * len.ld + l * len.ldd - thd * thd * abc) * inv_den;
@@ -242,7 +261,7 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
     if let Some((p, out)) = cyl {
         let mut f = Frame { o: p.x, rot: parent.rot.then(&cyl_rel), d_o: p.d, d_phi: parent.d_phi, v: p.v, w: parent.w, a: p.a, al: parent.al };
         if RATES {
-            let er = t.aa - abc;
+            let er = T::cst(t.aa) - abc;
             let inv_l2 = inv_l * inv_l;
             let kappa = er * inv_l2;
             let psid = kappa * thd;
@@ -250,7 +269,7 @@ pub(crate) fn solve_fixed<const K: usize, const RATES: bool>(
                 f.d_phi[k] += kappa * th1;
             }
             f.w += psid;
-            f.al += (thdd * er + thd * thd * den - 2.0 * l * len.ld * psid) * inv_l2;
+            f.al += (thdd * er + thd * thd * den - l * 2.0 * len.ld * psid) * inv_l2;
         }
         *out = f;
     }
@@ -268,7 +287,7 @@ pub(crate) enum Part {
 }
 
 /// What [`sweep`] hands each body and each loop's frames to.
-pub(crate) trait Visit<const K: usize> {
+pub(crate) trait Visit<const K: usize, T = f64> {
     /// Whether bodies are visited at all (positions-only passes say no,
     /// and the body frames are not even built).
     const BODIES: bool;
@@ -279,49 +298,47 @@ pub(crate) trait Visit<const K: usize> {
     const STATES: bool = true;
     /// One body of joint k: its frame and its mass properties in that
     /// frame. Massless bodies are skipped.
-    fn body(&mut self, k: usize, part: Part, f: &Frame<K>, mp: &MassProps);
+    fn body(&mut self, k: usize, part: Part, f: &Frame<K, T>, mp: &MassProps);
     /// The frames of joint k's cylinder (at the barrel pin, along it) and,
     /// for a four-bar, its rocker and coupler.
     #[inline(always)]
-    fn loop_frames(&mut self, _k: usize, _cylinder: &Frame<K>, _rocker_coupler: Option<(&Frame<K>, &Frame<K>)>) {}
+    fn loop_frames(&mut self, _k: usize, _cylinder: &Frame<K, T>, _rocker_coupler: Option<(&Frame<K, T>, &Frame<K, T>)>) {}
 }
 
 /// A visitor that visits nothing.
 pub(crate) struct NoBodies;
-impl<const K: usize> Visit<K> for NoBodies {
+impl<const K: usize, T> Visit<K, T> for NoBodies {
     const BODIES: bool = false;
     #[inline(always)]
-    fn body(&mut self, _k: usize, _part: Part, _f: &Frame<K>, _mp: &MassProps) {}
+    fn body(&mut self, _k: usize, _part: Part, _f: &Frame<K, T>, _mp: &MassProps) {}
 }
 
 /// The state of one loop after the sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LoopState {
+pub(crate) struct LoopState<T = f64> {
     /// Joint angle of link k relative to link k−1.
-    pub theta: Rot,
+    pub theta: Rot<T>,
     /// Cylinder angle (barrel pin → rod pin) relative to link k−1.
-    pub psi: Rot,
+    pub psi: Rot<T>,
     /// The cylinder's triangle: (sin μ, cos μ).
-    pub mu: (f64, f64),
+    pub mu: (T, T),
     /// Four-bar only: rocker and coupler angles relative to link k−1, and
     /// the coupler triangle's (sin μ, cos μ).
-    pub rocker: Rot,
-    pub coupler: Rot,
-    pub mu_coupler: (f64, f64),
+    pub rocker: Rot<T>,
+    pub coupler: Rot<T>,
+    pub mu_coupler: (T, T),
     pub four_bar: bool,
 }
 
-impl LoopState {
-    const NONE: LoopState = LoopState {
-        theta: Rot::IDENTITY,
-        psi: Rot::IDENTITY,
-        mu: (0.0, 1.0),
-        rocker: Rot::IDENTITY,
-        coupler: Rot::IDENTITY,
-        mu_coupler: (0.0, 1.0),
-        four_bar: false,
-    };
+impl<T: Real> LoopState<T> {
+    #[inline(always)]
+    fn none() -> Self {
+        let (z, one) = (T::cst(0.0), T::cst(1.0));
+        LoopState { theta: Rot::identity(), psi: Rot::identity(), mu: (z, one), rocker: Rot::identity(), coupler: Rot::identity(), mu_coupler: (z, one), four_bar: false }
+    }
+}
 
+impl LoopState {
     /// The smaller |sin μ| of the loop's triangles, and which.
     #[inline]
     pub fn min_sin_mu(&self) -> (f64, Triangle) {
@@ -337,31 +354,31 @@ impl LoopState {
 /// Everything a sweep leaves behind: the frames of the links and rockers
 /// and the state of each loop.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Swept<const K: usize, const L: usize> {
-    pub links: [Frame<K>; L],
-    pub rockers: [Frame<K>; L],
-    pub loops: [LoopState; L],
+pub(crate) struct Swept<const K: usize, const L: usize, T = f64> {
+    pub links: [Frame<K, T>; L],
+    pub rockers: [Frame<K, T>; L],
+    pub loops: [LoopState<T>; L],
 }
 
-impl<const K: usize, const L: usize> Swept<K, L> {
+impl<const K: usize, const L: usize, T: Real> Swept<K, L, T> {
     /// Frame of link j (0 = the base).
     #[inline(always)]
-    pub fn link(&self, base: &Frame<K>, j: usize) -> Frame<K> {
+    pub fn link(&self, base: &Frame<K, T>, j: usize) -> Frame<K, T> {
         if j == 0 { *base } else { self.links[j - 1] }
     }
 }
 
 /// A loop's cylinder triangle, closed ([`Cylinder`]).
-struct Cylinder<const K: usize> {
+struct Cylinder<const K: usize, T> {
     /// The child's frame (the link, or a four-bar's rocker).
-    frame: Frame<K>,
-    sin_mu: f64,
-    cos_mu: f64,
+    frame: Frame<K, T>,
+    sin_mu: T,
+    cos_mu: T,
     /// The child's and the cylinder's rotations relative to the parent.
-    rel: Rot,
-    cyl_rel: Rot,
+    rel: Rot<T>,
+    cyl_rel: Rot<T>,
     /// The rod pin X (only where `want_cyl`, or where P is on another link).
-    x: Pt<K>,
+    x: Pt<K, T>,
 }
 
 /// Closes the cylinder triangle `t` of joint k on `parent`, P at `p_local`
@@ -370,34 +387,31 @@ struct Cylinder<const K: usize> {
 /// P → X) into `cyl`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn cylinder<const K: usize, const RATES: bool>(
+fn cylinder<const K: usize, const RATES: bool, T: Real>(
     t: &Tri,
-    parent: &Frame<K>,
-    p_parent: &Frame<K>,
+    parent: &Frame<K, T>,
+    p_parent: &Frame<K, T>,
     p_local: &V2,
-    len: &Len<K>,
+    len: &Len<K, T>,
     k: usize,
     want_cyl: bool,
     at: &At,
-    cyl: &mut Frame<K>,
-) -> Result<Cylinder<K>> {
-    const fn none<const K: usize>() -> Pt<K> {
-        Pt { x: V2::zeros(), d: [V2::zeros(); K], v: V2::zeros(), a: V2::zeros() }
-    }
+    cyl: &mut Frame<K, T>,
+) -> Result<Cylinder<K, T>> {
     if t.fixed {
-        let p = if want_cyl { parent.point(&t.p) } else { none() };
-        let f = solve_fixed::<K, RATES>(t, parent, len, k, want_cyl.then_some((&p, cyl)), at).map_err(|why| at.refuse(why))?;
-        let x = if want_cyl { f.frame.point(&t.x) } else { none() };
+        let p = if want_cyl { parent.point(&t.p) } else { Pt::zero() };
+        let f = solve_fixed::<K, RATES, T>(t, parent, len, k, want_cyl.then_some((&p, cyl)), at).map_err(|why| at.refuse(why))?;
+        let x = if want_cyl { f.frame.point(&t.x) } else { Pt::zero() };
         Ok(Cylinder { frame: f.frame, sin_mu: f.sin_mu, cos_mu: f.cos_mu, rel: f.rel, cyl_rel: f.cyl_rel, x })
     } else {
         let p = p_parent.point(p_local);
         let o = parent.point(&t.pivot);
-        let tri = solve_tri::<K, RATES>(t, &o, &p, len, at).map_err(|why| at.refuse(why))?;
+        let tri = solve_tri::<K, RATES, T>(t, &o, &p, len, at).map_err(|why| at.refuse(why))?;
         if want_cyl {
             *cyl = Frame::two_point(&p, &tri.x, false);
         }
         let e = parent.rot.apply_inv(&(tri.x.x - p.x));
-        let inv = 1.0 / len.l;
+        let inv = len.l.recip();
         Ok(Cylinder { frame: tri.frame, sin_mu: tri.sin_mu, cos_mu: tri.cos_mu, rel: tri.frame.rot.minus(&parent.rot), cyl_rel: Rot { c: e[0] * inv, s: e[1] * inv }, x: tri.x })
     }
 }
@@ -411,15 +425,15 @@ fn cylinder<const K: usize, const RATES: bool>(
 /// K ∈ {0, arm.k}. The loop runs over the L slots (a constant, so it
 /// unrolls and every frame stays in registers) and stops at arm.k.
 #[inline(always)]
-pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<K>>(
+pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<K, T>, T: Real>(
     m: &Mechanism,
-    d: &[f64],
-    dd: &[f64],
-    ddd: &[f64],
+    d: &[T],
+    dd: &[T],
+    ddd: &[T],
     vis: &mut V,
-) -> Result<Swept<K, L>> {
-    let base = Frame::<K>::fixed(m.base_origin);
-    let mut out = Swept { links: [Frame::ZERO; L], rockers: [Frame::ZERO; L], loops: [LoopState::NONE; L] };
+) -> Result<Swept<K, L, T>> {
+    let base = Frame::<K, T>::fixed(m.base_origin);
+    let mut out = Swept { links: [Frame::zero(); L], rockers: [Frame::zero(); L], loops: [LoopState::none(); L] };
     let n = m.k.min(d.len());
     for k in 0..L {
         if k >= n {
@@ -428,23 +442,24 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
         let j = &m.joints[k];
         let parent = if k == 0 { base } else { out.links[k - 1] };
         let stroke = d[k];
-        let mut len = Len { l: j.l0 + stroke, dl: [0.0; K], ld: 0.0, ldd: 0.0 };
+        let z = T::cst(0.0);
+        let mut len = Len { l: stroke + j.l0, dl: [z; K], ld: z, ldd: z };
         if RATES {
             if k < K {
-                len.dl[k] = 1.0;
+                len.dl[k] = T::cst(1.0);
             }
-            len.ld = dd.get(k).copied().unwrap_or(0.0);
-            len.ldd = ddd.get(k).copied().unwrap_or(0.0);
+            len.ld = dd.get(k).copied().unwrap_or(z);
+            len.ldd = ddd.get(k).copied().unwrap_or(z);
         }
-        let at = At { j, margin: m.margin, d: stroke, triangle: Triangle::Cylinder, rates: RATES };
+        let at = At { j, margin: m.margin, d: stroke.re(), triangle: Triangle::Cylinder, rates: RATES };
         let want_cyl = V::LOOPS || (V::BODIES && !(j.barrel.massless && j.rod.massless));
         match &j.drive {
             Drive::Direct(t) => {
-                let mut cyl = Frame::ZERO;
-                let Cylinder { frame, sin_mu, cos_mu, rel, cyl_rel, x } = cylinder::<K, RATES>(t, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
+                let mut cyl = Frame::zero();
+                let Cylinder { frame, sin_mu, cos_mu, rel, cyl_rel, x } = cylinder::<K, RATES, T>(t, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
                 out.links[k] = frame;
                 if V::STATES {
-                    out.loops[k] = LoopState { theta: rel, psi: cyl_rel, mu: (sin_mu, cos_mu), ..LoopState::NONE };
+                    out.loops[k] = LoopState { theta: rel, psi: cyl_rel, mu: (sin_mu, cos_mu), ..LoopState::none() };
                 }
                 if V::BODIES && !j.body.massless {
                     vis.body(k, Part::Link, &frame, &j.body);
@@ -464,18 +479,18 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 }
             }
             Drive::FourBar { rocker, coupler, coupler_len, rocker_body, coupler_body, .. } => {
-                let mut cyl = Frame::ZERO;
+                let mut cyl = Frame::zero();
                 let Cylinder { frame: rframe, sin_mu: sin_r, cos_mu: cos_r, rel: rrel, cyl_rel, .. } =
-                    cylinder::<K, RATES>(rocker, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
+                    cylinder::<K, RATES, T>(rocker, &parent, if j.p_link == 0 { &base } else { &out.links[j.p_link - 1] }, &j.p, &len, k, want_cyl, &at, &mut cyl)?;
                 out.rockers[k] = rframe;
                 let h = rframe.point(&rocker.x);
                 let o = parent.point(&coupler.pivot);
-                let clen = Len { l: *coupler_len, dl: [0.0; K], ld: 0.0, ldd: 0.0 };
+                let clen = Len { l: T::cst(*coupler_len), dl: [z; K], ld: z, ldd: z };
                 let cat = At { triangle: Triangle::Coupler, ..at };
-                let cp = solve_tri::<K, RATES>(coupler, &o, &h, &clen, &cat).map_err(|why| cat.refuse(why))?;
+                let cp = solve_tri::<K, RATES, T>(coupler, &o, &h, &clen, &cat).map_err(|why| cat.refuse(why))?;
                 out.links[k] = cp.frame;
                 if V::STATES {
-                    let ec = parent.rot.apply_inv(&(cp.x.x - h.x)) * (1.0 / coupler_len);
+                    let ec = parent.rot.apply_inv(&(cp.x.x - h.x)) * T::cst(1.0 / coupler_len);
                     out.loops[k] = LoopState {
                         theta: cp.frame.rot.minus(&parent.rot),
                         psi: cyl_rel,
@@ -496,7 +511,7 @@ pub(crate) fn sweep<const K: usize, const L: usize, const RATES: bool, V: Visit<
                 }
                 let want_coupler = V::LOOPS || (V::BODIES && !coupler_body.massless);
                 if want_coupler || want_cyl {
-                    let cf = Frame::two_point_len(&h, &cp.x, 1.0 / coupler_len);
+                    let cf = Frame::two_point_len(&h, &cp.x, T::cst(1.0 / coupler_len));
                     if V::BODIES {
                         if !coupler_body.massless {
                             vis.body(k, Part::Coupler, &cf, coupler_body);

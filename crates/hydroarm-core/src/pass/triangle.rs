@@ -16,6 +16,7 @@ use crate::prelude::Float;
 use crate::error::{Error, LoopRef, Name, Triangle};
 use crate::model::{Drive, Joint, Tri};
 use crate::planar::{heron2, heron2_of, perp, Rot, V2};
+use crate::scalar::Real;
 
 /// Rounding at a domain's edge may push |cos γ| a hair past 1.
 pub(crate) const EDGE: f64 = 1e-12;
@@ -24,28 +25,28 @@ pub(crate) const EDGE: f64 = 1e-12;
 /// constants of [`Tri`]), at third side `l` (m). `Err((L_min, L_max))`: `l`
 /// is outside the triangle inequality of the two fixed sides.
 #[inline(always)]
-pub(crate) fn fixed_angle(t: &Tri, l: f64) -> Result<(f64, f64), (f64, f64)> {
-    let cg = (t.a2b2 - l * l) * t.inv_2ab;
-    if !(l > 0.0 && cg.abs() <= 1.0 + EDGE) {
+pub(crate) fn fixed_angle<T: Real>(t: &Tri, l: T) -> Result<(T, T), (f64, f64)> {
+    let cg = (T::cst(t.a2b2) - l * l) * t.inv_2ab;
+    if !(l.re() > 0.0 && cg.re().abs() <= 1.0 + EDGE) {
         return Err((t.a_minus_b.abs(), t.a_plus_b));
     }
-    Ok((cg.clamp(-1.0, 1.0), heron2_of(t.a_plus_b, t.a_minus_b, l) * t.inv_2ab))
+    Ok((cg.clamp1(), heron2_of(t.a_plus_b, t.a_minus_b, l) * t.inv_2ab))
 }
 
 /// (cos γ, sin γ, 1/(2ab)) of a triangle with sides a (fixed), b = √b2 (m,
 /// moving with the strokes) and third side `l`. `Err((L_min, L_max))` as
 /// [`fixed_angle`], also for a degenerate side (b or l not positive).
 #[inline(always)]
-pub(crate) fn moving_angle(a: f64, b: f64, b2: f64, l: f64) -> Result<(f64, f64, f64), (f64, f64)> {
-    if !(b > 0.0 && l > 0.0) {
-        return Err(((a - b).abs(), a + b));
+pub(crate) fn moving_angle<T: Real>(a: f64, b: T, b2: T, l: T) -> Result<(T, T, T), (f64, f64)> {
+    if !(b.re() > 0.0 && l.re() > 0.0) {
+        return Err(((a - b.re()).abs(), a + b.re()));
     }
-    let inv_2ab = 0.5 / (a * b);
-    let cg = (a * a + b2 - l * l) * inv_2ab;
-    if !(cg.abs() <= 1.0 + EDGE) {
-        return Err(((a - b).abs(), a + b));
+    let inv_2ab = T::cst(0.5) / (b * a);
+    let cg = (b2 + a * a - l * l) * inv_2ab;
+    if !(cg.re().abs() <= 1.0 + EDGE) {
+        return Err(((a - b.re()).abs(), a + b.re()));
     }
-    Ok((cg.clamp(-1.0, 1.0), heron2(a, b, l) * inv_2ab, inv_2ab))
+    Ok((cg.clamp1(), heron2(a, b, l) * inv_2ab, inv_2ab))
 }
 
 /// The error for joint `j`'s loop failing to close at stroke `d` (m), the
@@ -76,22 +77,22 @@ pub(crate) fn dead_point(lp: LoopRef, stroke: Name, stroke_value: f64, triangle:
 /// A closed triangle, in the frame its side O → P is given in (link k−1's
 /// for a fixed triangle, the arm plane's for a moving one).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Closed {
+pub(crate) struct Closed<T = f64> {
     /// The child's rotation in that frame: the direction O → X less X's
     /// own direction `x_dir` in the child.
-    pub rot: Rot,
+    pub rot: Rot<T>,
     /// r = X − O and e = X − P (m).
-    pub r: V2,
-    pub e: V2,
+    pub r: V2<T>,
+    pub e: V2<T>,
     /// r × e = σ a b sin γ (m²): zero at a dead point, the denominator of
     /// every rate.
-    pub den: f64,
+    pub den: T,
     /// a b cos γ (m²).
-    pub abc: f64,
+    pub abc: T,
     /// sin μ and cos μ, μ the angle from P → X to O → X (the transmission
     /// angle).
-    pub sin_mu: f64,
-    pub cos_mu: f64,
+    pub sin_mu: T,
+    pub cos_mu: T,
 }
 
 /// Which triangle of which loop is being closed, at which stroke, for the
@@ -128,14 +129,15 @@ impl At<'_> {
     }
 
     #[inline(always)]
-    fn check(&self, sin_mu: f64) -> Result<(), Refused> {
-        if self.rates && !(sin_mu.abs() >= self.margin) { Err(Refused::Dead(sin_mu)) } else { Ok(()) }
+    fn check<T: Real>(&self, sin_mu: T) -> Result<(), Refused> {
+        let s = sin_mu.re();
+        if self.rates && !(s.abs() >= self.margin) { Err(Refused::Dead(s)) } else { Ok(()) }
     }
 }
 
 /// The child's rotation from the unit direction `ur` of O → X.
 #[inline(always)]
-fn child_rot(t: &Tri, ur: &V2) -> Rot {
+fn child_rot<T: Real>(t: &Tri, ur: &V2<T>) -> Rot<T> {
     if t.x_dir_identity { Rot { c: ur.x, s: ur.y } } else { Rot { c: ur.x * t.x_dir.c + ur.y * t.x_dir.s, s: ur.y * t.x_dir.c - ur.x * t.x_dir.s } }
 }
 
@@ -143,27 +145,27 @@ fn child_rot(t: &Tri, ur: &V2) -> Rot {
 /// constants) at third side `l` = 1/`inv_l` (m), in the parent's frame;
 /// with `at.rates`, one inside the dead-point margin is refused.
 #[inline(always)]
-pub(crate) fn close_fixed(t: &Tri, l: f64, inv_l: f64, at: &At) -> Result<Closed, Refused> {
+pub(crate) fn close_fixed<T: Real>(t: &Tri, l: T, inv_l: T, at: &At) -> Result<Closed<T>, Refused> {
     let (cg, sg) = fixed_angle(t, l).map_err(|(lo, hi)| Refused::Outside(lo, hi))?;
-    let ur = t.w_hat * cg + t.sigma_jw * sg;
-    let r = ur * t.a;
-    let sin_mu = t.neg_sigma_b * sg * inv_l;
+    let ur = t.w_hat.by(cg) + t.sigma_jw.by(sg);
+    let r = ur.scale(t.a);
+    let sin_mu = sg * t.neg_sigma_b * inv_l;
     at.check(sin_mu)?;
-    Ok(Closed { rot: child_rot(t, &ur), r, e: r - t.w, den: t.sigma_ab * sg, abc: t.ab * cg, sin_mu, cos_mu: (t.a - t.b * cg) * inv_l })
+    Ok(Closed { rot: child_rot(t, &ur), r, e: r.minus(&t.w), den: sg * t.sigma_ab, abc: cg * t.ab, sin_mu, cos_mu: (T::cst(t.a) - cg * t.b) * inv_l })
 }
 
 /// Closes a triangle whose side w = P − O (m) moves, at third side `l` =
 /// 1/`inv_l` (m), in the frame w is given in; refused as [`close_fixed`].
 #[inline(always)]
-pub(crate) fn close_moving(t: &Tri, w: V2, l: f64, inv_l: f64, at: &At) -> Result<Closed, Refused> {
+pub(crate) fn close_moving<T: Real>(t: &Tri, w: V2<T>, l: T, inv_l: T, at: &At) -> Result<Closed<T>, Refused> {
     let b2 = w.norm_squared();
     let b = b2.sqrt();
     let a = t.a;
     let (cg, sg, _) = moving_angle(a, b, b2, l).map_err(|(lo, hi)| Refused::Outside(lo, hi))?;
-    let wh = w * (1.0 / b);
-    let ur = wh * cg + perp(&wh) * (t.sigma * sg);
-    let r = ur * a;
-    let sin_mu = -t.sigma * b * sg * inv_l;
+    let wh = w * b.recip();
+    let ur = wh * cg + perp(&wh) * (sg * t.sigma);
+    let r = ur.scale(a);
+    let sin_mu = b * -t.sigma * sg * inv_l;
     at.check(sin_mu)?;
-    Ok(Closed { rot: child_rot(t, &ur), r, e: r - w, den: t.sigma * a * b * sg, abc: a * b * cg, sin_mu, cos_mu: (a - b * cg) * inv_l })
+    Ok(Closed { rot: child_rot(t, &ur), r, e: r - w, den: b * (t.sigma * a) * sg, abc: b * a * cg, sin_mu, cos_mu: (T::cst(a) - b * cg) * inv_l })
 }

@@ -1,0 +1,218 @@
+//! Exact first derivatives of the dynamics (docs/model.md §12): ∂τ/∂q,
+//! ∂τ/∂q̇, ∂τ/∂q̈ = M̄ of inverse dynamics, and ∂q̈/∂q, ∂q̈/∂q̇,
+//! ∂q̈/∂τ = M̄⁻¹ of forward dynamics — for model-predictive and optimal
+//! control, linearisation and stiff integration.
+//!
+//! They come from the real-time pass itself, run once over dual numbers
+//! ([`crate::scalar::Dual`]) seeded in the 2K + 1 directions d, ḋ and θ̇1:
+//! no second model, no step size, exact to rounding. ∂τ/∂θ1 = 0 (the arm
+//! turns as a whole about the slew axis). Forward dynamics differentiates
+//! M̄(q) q̈ = τ − b(q, q̇) at the solved q̈:
+//! ∂q̈/∂x = −M̄⁻¹ (∂b/∂x + (∂M̄/∂x) q̈) for x = q, q̇, with b, M̄ and their
+//! tangents from one dual pass at q̈ = 0 (the same pass whose values
+//! [`Arm::forward_dynamics`] solves with, so q̈ is the same to the bit).
+
+use crate::model::arm::Arm;
+use crate::algorithms::closure::with_links;
+use crate::algorithms::dynamics::{cholesky_apply, cholesky_factor, solve_projected, Kane};
+use crate::algorithms::rnea::{rnea, Rnea};
+use crate::fixed::{AsCoords, CoordMatrix, Coords};
+use crate::pass::kane::sweep;
+use crate::error::{check_input, Error, Result};
+use crate::scalar::{Dual, Real};
+
+/// The first derivatives of inverse dynamics τ(q, q̇, q̈) at one state
+/// (docs/model.md §12). Matrices are n × n in q's order (slew first where
+/// the arm has one): row i is τ_i, column j the coordinate q_j.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InverseDynamicsDerivatives {
+    /// τq (N·m for the slew, N per cylinder), as [`Arm::inverse_dynamics`]
+    /// gives it.
+    pub tau: Coords,
+    /// ∂τ/∂q (N/m, N/rad, N·m/m, N·m/rad). Its slew column is zero.
+    pub dtau_dq: CoordMatrix,
+    /// ∂τ/∂q̇ (N·s/m, …): the velocity terms' Jacobian.
+    pub dtau_dqd: CoordMatrix,
+    /// ∂τ/∂q̈ = M̄(q), the projected mass matrix (kg, kg·m²).
+    pub dtau_dqdd: CoordMatrix,
+}
+
+/// The first derivatives of forward dynamics q̈(q, q̇, τ) at one state
+/// (docs/model.md §12), n × n in q's order: row i is q̈_i.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForwardDynamicsDerivatives {
+    /// q̈ (rad/s², m/s²), as [`Arm::forward_dynamics`] gives it.
+    pub qdd: Coords,
+    /// ∂q̈/∂q (1/s², …). Its slew column is zero.
+    pub dqdd_dq: CoordMatrix,
+    /// ∂q̈/∂q̇ (1/s).
+    pub dqdd_dqd: CoordMatrix,
+    /// ∂q̈/∂τ = M̄⁻¹ (1/kg, 1/(kg·m²)).
+    pub dqdd_dtau: CoordMatrix,
+}
+
+/// Lane of ∂/∂ḋ_i in a pass over K links (after the K lanes of ∂/∂d).
+const fn rate_lane<const K: usize>(i: usize) -> usize {
+    K + i
+}
+
+impl Arm {
+    /// The dual pass at strokes d, rates ḋ, d̈ and slew rates (θ̇1, θ̈1):
+    /// τ and M̄ (upper triangle) with their tangents in d (lanes 0..K),
+    /// ḋ (K..2K) and θ̇1 (2K): by the Newton–Euler route where the arm's
+    /// loops are local and `kane` is false, else by the Kane sweep.
+    #[inline(always)]
+    fn dual_pass<const K: usize, const N: usize>(&self, d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64, kane: bool) -> Result<Rnea<K, Dual<N>>> {
+        let mut x = [Dual::<N>::cst(0.0); K];
+        let mut v = x;
+        let mut a = x;
+        for i in 0..K {
+            x[i] = Dual::seeded(d[i], i);
+            v[i] = Dual::seeded(dd[i], rate_lane::<K>(i));
+            a[i] = Dual::cst(ddd[i]);
+        }
+        let w1 = if self.m.slew { Dual::seeded(w1, 2 * K) } else { Dual::cst(0.0) };
+        let al1 = Dual::cst(al1);
+        if self.m.local && !kane {
+            rnea::<K, true, Dual<N>>(&self.m, &x, &v, &a, w1, al1, self.m.g)
+        } else {
+            let mut acc = Kane::<K, true, Dual<N>>::new(&self.m, w1, al1, self.m.g);
+            sweep::<K, K, true, _, _>(&self.m, &x, &v, &a, &mut acc)?;
+            Ok(Rnea { tau1: acc.tau1, tau: acc.tau, m11: acc.m11, mbar: acc.mbar })
+        }
+    }
+
+    /// ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M̄ of inverse dynamics at (q, q̇, q̈), with
+    /// τ itself (docs/model.md §12): one pass of the real-time code over
+    /// dual numbers, exact to rounding. Allocation-free.
+    ///
+    /// Errors: as [`Arm::inverse_dynamics`] (lengths, non-finite inputs, a
+    /// stroke outside its loop's domain, a dead point), the same error for
+    /// the same state; a non-finite derivative.
+    pub fn inverse_dynamics_derivatives(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized), qdd: &(impl AsCoords + ?Sized)) -> Result<InverseDynamicsDerivatives> {
+        self.id_derivatives(q.coords(), qd.coords(), qdd.coords(), false)
+    }
+
+    /// [`Arm::inverse_dynamics_derivatives`] through the Kane sweep on any
+    /// arm (the route of arms with non-local loops): the tests' second
+    /// exact route for arms whose loops are local.
+    #[doc(hidden)]
+    pub fn inverse_dynamics_derivatives_by_kane(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized), qdd: &(impl AsCoords + ?Sized)) -> Result<InverseDynamicsDerivatives> {
+        self.id_derivatives(q.coords(), qd.coords(), qdd.coords(), true)
+    }
+
+    #[inline(always)]
+    fn id_derivatives(&self, q: &[f64], qd: &[f64], qdd: &[f64], kane: bool) -> Result<InverseDynamicsDerivatives> {
+        let d = self.strokes("q", q)?;
+        let dd = self.strokes("qd", qd)?;
+        let ddd = self.strokes("qdd", qdd)?;
+        let s = self.m.slew as usize;
+        let (w1, al1) = if self.m.slew { (qd[0], qdd[0]) } else { (0.0, 0.0) };
+        let n = self.m.n();
+        let mut out = InverseDynamicsDerivatives { tau: Coords::zeros(n), dtau_dq: CoordMatrix::zeros(n, n), dtau_dqd: CoordMatrix::zeros(n, n), dtau_dqdd: CoordMatrix::zeros(n, n) };
+        with_links!(self.m.k, K => {
+            const N: usize = 2 * K + 1;
+            let r = self.dual_pass::<K, N>(d, dd, ddd, w1, al1, kane)?;
+            if self.m.slew {
+                out.tau[0] = r.tau1.re;
+                out.dtau_dqdd[(0, 0)] = r.m11.re;
+                for j in 0..K {
+                    out.dtau_dq[(0, s + j)] = r.tau1.eps[j];
+                    out.dtau_dqd[(0, s + j)] = r.tau1.eps[rate_lane::<K>(j)];
+                }
+                out.dtau_dqd[(0, 0)] = r.tau1.eps[2 * K];
+            }
+            for i in 0..K {
+                let t = &r.tau[i];
+                out.tau[s + i] = t.re;
+                for j in 0..K {
+                    out.dtau_dq[(s + i, s + j)] = t.eps[j];
+                    out.dtau_dqd[(s + i, s + j)] = t.eps[rate_lane::<K>(j)];
+                    out.dtau_dqdd[(s + i, s + j)] = r.mbar[i.min(j)][i.max(j)].re;
+                }
+                if self.m.slew {
+                    out.dtau_dqd[(s + i, 0)] = t.eps[2 * K];
+                }
+            }
+        });
+        if !(out.tau.iter().all(|x| x.is_finite()) && out.dtau_dq.all_finite() && out.dtau_dqd.all_finite() && out.dtau_dqdd.all_finite()) {
+            return Err(Error::NonFiniteResult { what: "inverse-dynamics derivatives" });
+        }
+        Ok(out)
+    }
+
+    /// ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ = M̄⁻¹ of forward dynamics at (q, q̇, τ),
+    /// with q̈ itself (docs/model.md §12): M̄ q̈ = τ − b differentiated at the
+    /// solved q̈, ∂q̈/∂x = −M̄⁻¹ (∂b/∂x + (∂M̄/∂x) q̈), from one dual pass at
+    /// q̈ = 0. Allocation-free.
+    ///
+    /// Errors: as [`Arm::forward_dynamics`], the same error for the same
+    /// state; a non-finite derivative.
+    pub fn forward_dynamics_derivatives(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized), tau: &(impl AsCoords + ?Sized)) -> Result<ForwardDynamicsDerivatives> {
+        let (q, qd, tau) = (q.coords(), qd.coords(), tau.coords());
+        check_input("tau", tau, self.m.n())?;
+        let d = self.strokes("q", q)?;
+        let dd = self.strokes("qd", qd)?;
+        let s = self.m.slew as usize;
+        let w1 = if self.m.slew { qd[0] } else { 0.0 };
+        let n = self.m.n();
+        let mut out = ForwardDynamicsDerivatives { qdd: Coords::zeros(n), dqdd_dq: CoordMatrix::zeros(n, n), dqdd_dqd: CoordMatrix::zeros(n, n), dqdd_dtau: CoordMatrix::zeros(n, n) };
+        with_links!(self.m.k, K => {
+            const N: usize = 2 * K + 1;
+            let zero = [0.0; K];
+            let r = self.dual_pass::<K, N>(d, dd, &zero, w1, 0.0, false)?;
+            let mut bias = [0.0; K];
+            let mut mbar = [[0.0; K]; K];
+            for i in 0..K {
+                bias[i] = r.tau[i].re;
+                for j in i..K {
+                    mbar[i][j] = r.mbar[i][j].re;
+                }
+            }
+            // The solve of forward dynamics itself (the same values, so the
+            // same q̈ and the same errors).
+            let qdd = solve_projected(tau, self.m.slew, r.tau1.re, &bias, r.m11.re, &mbar)?;
+            let l = cholesky_factor(&mbar).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
+            let x = &qdd[s..];
+            let m_of = |i: usize, j: usize| &r.mbar[i.min(j)][i.max(j)];
+            // Columns: dτ_ID/d(lane) = ∂b + (∂M̄) q̈, then −M̄⁻¹ of it.
+            for lane in 0..N {
+                let mut rhs = [0.0; K];
+                for i in 0..K {
+                    let mut v = r.tau[i].eps[lane];
+                    for j in 0..K {
+                        v += m_of(i, j).eps[lane] * x[j];
+                    }
+                    rhs[i] = -v;
+                }
+                let col = cholesky_apply(&l, &rhs);
+                let (target, c) = if lane < K { (&mut out.dqdd_dq, s + lane) } else if lane < 2 * K { (&mut out.dqdd_dqd, s + lane - K) } else { (&mut out.dqdd_dqd, 0) };
+                if lane == 2 * K && !self.m.slew {
+                    continue;
+                }
+                for i in 0..K {
+                    target[(s + i, c)] = col[i];
+                }
+                if self.m.slew {
+                    target[(0, c)] = -(r.tau1.eps[lane] + r.m11.eps[lane] * qdd[0]) / r.m11.re;
+                }
+            }
+            for j in 0..K {
+                let mut e = [0.0; K];
+                e[j] = 1.0;
+                let col = cholesky_apply(&l, &e);
+                for i in 0..K {
+                    out.dqdd_dtau[(s + i, s + j)] = col[i];
+                }
+            }
+            if self.m.slew {
+                out.dqdd_dtau[(0, 0)] = 1.0 / r.m11.re;
+            }
+            out.qdd = qdd;
+        });
+        if !(out.dqdd_dq.all_finite() && out.dqdd_dqd.all_finite() && out.dqdd_dtau.all_finite()) {
+            return Err(Error::NonFiniteResult { what: "forward-dynamics derivatives" });
+        }
+        Ok(out)
+    }
+}
