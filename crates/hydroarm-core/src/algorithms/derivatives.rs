@@ -73,13 +73,23 @@ impl Arm {
         }
         let w1 = if self.m.slew { Dual::seeded(w1, 2 * K) } else { Dual::cst(0.0) };
         let al1 = Dual::cst(al1);
-        if self.m.local && !kane {
-            rnea::<K, true, Dual<N>>(&self.m, &x, &v, &a, w1, al1, self.m.g)
-        } else {
-            let mut acc = Kane::<K, true, Dual<N>>::new(&self.m, w1, al1, self.m.g);
-            sweep::<K, K, true, _, _>(&self.m, &x, &v, &a, &mut acc)?;
-            Ok(Rnea { tau1: acc.tau1, tau: acc.tau, m11: acc.m11, mbar: acc.mbar })
-        }
+        if self.m.local && !kane { self.dual_rnea(&x, &v, &a, w1, al1) } else { self.dual_kane(&x, &v, &a, w1, al1) }
+    }
+
+    /// The Newton–Euler pass over dual numbers. Each route is a function
+    /// of its own so that an unoptimised build keeps one route's
+    /// temporaries on the stack at a time.
+    #[inline(never)]
+    fn dual_rnea<const K: usize, const N: usize>(&self, x: &[Dual<N>; K], v: &[Dual<N>; K], a: &[Dual<N>; K], w1: Dual<N>, al1: Dual<N>) -> Result<Rnea<K, Dual<N>>> {
+        rnea::<K, true, Dual<N>>(&self.m, x, v, a, w1, al1, self.m.g)
+    }
+
+    /// The Kane sweep over dual numbers.
+    #[inline(never)]
+    fn dual_kane<const K: usize, const N: usize>(&self, x: &[Dual<N>; K], v: &[Dual<N>; K], a: &[Dual<N>; K], w1: Dual<N>, al1: Dual<N>) -> Result<Rnea<K, Dual<N>>> {
+        let mut acc = Kane::<K, true, Dual<N>>::new(&self.m, w1, al1, self.m.g);
+        sweep::<K, K, true, _, _>(&self.m, x, v, a, &mut acc)?;
+        Ok(Rnea { tau1: acc.tau1, tau: acc.tau, m11: acc.m11, mbar: acc.mbar })
     }
 
     /// ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M̄ of inverse dynamics at (q, q̇, q̈), with
@@ -106,37 +116,46 @@ impl Arm {
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
         let ddd = self.strokes("qdd", qdd)?;
-        let s = self.m.slew as usize;
         let (w1, al1) = if self.m.slew { (qd[0], qdd[0]) } else { (0.0, 0.0) };
-        let n = self.m.n();
-        let mut out = InverseDynamicsDerivatives { tau: Coords::zeros(n), dtau_dq: CoordMatrix::zeros(n, n), dtau_dqd: CoordMatrix::zeros(n, n), dtau_dqdd: CoordMatrix::zeros(n, n) };
-        with_links!(self.m.k, K => {
+        let out = with_links!(self.m.k, K => {
             const N: usize = 2 * K + 1;
-            let r = self.dual_pass::<K, N>(d, dd, ddd, w1, al1, kane)?;
-            if self.m.slew {
-                out.tau[0] = r.tau1.re;
-                out.dtau_dqdd[(0, 0)] = r.m11.re;
-                for j in 0..K {
-                    out.dtau_dq[(0, s + j)] = r.tau1.eps[j];
-                    out.dtau_dqd[(0, s + j)] = r.tau1.eps[rate_lane::<K>(j)];
-                }
-                out.dtau_dqd[(0, 0)] = r.tau1.eps[2 * K];
-            }
-            for i in 0..K {
-                let t = &r.tau[i];
-                out.tau[s + i] = t.re;
-                for j in 0..K {
-                    out.dtau_dq[(s + i, s + j)] = t.eps[j];
-                    out.dtau_dqd[(s + i, s + j)] = t.eps[rate_lane::<K>(j)];
-                    out.dtau_dqdd[(s + i, s + j)] = r.mbar[i.min(j)][i.max(j)].re;
-                }
-                if self.m.slew {
-                    out.dtau_dqd[(s + i, 0)] = t.eps[2 * K];
-                }
-            }
+            self.id_k::<K, N>(d, dd, ddd, w1, al1, kane)?
         });
         if !(out.tau.iter().all(|x| x.is_finite()) && out.dtau_dq.all_finite() && out.dtau_dqd.all_finite() && out.dtau_dqdd.all_finite()) {
             return Err(Error::NonFiniteResult { what: "inverse-dynamics derivatives" });
+        }
+        Ok(out)
+    }
+
+    /// [`Arm::id_derivatives`] for K links, N = 2K + 1 lanes. Not inlined:
+    /// one arm size's dual pass on the stack at a time (an unoptimised
+    /// build would otherwise give every size's temporaries a slot at once).
+    #[inline(never)]
+    fn id_k<const K: usize, const N: usize>(&self, d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64, kane: bool) -> Result<InverseDynamicsDerivatives> {
+        let s = self.m.slew as usize;
+        let n = self.m.n();
+        let mut out = InverseDynamicsDerivatives { tau: Coords::zeros(n), dtau_dq: CoordMatrix::zeros(n, n), dtau_dqd: CoordMatrix::zeros(n, n), dtau_dqdd: CoordMatrix::zeros(n, n) };
+        let r = self.dual_pass::<K, N>(d, dd, ddd, w1, al1, kane)?;
+        if self.m.slew {
+            out.tau[0] = r.tau1.re;
+            out.dtau_dqdd[(0, 0)] = r.m11.re;
+            for j in 0..K {
+                out.dtau_dq[(0, s + j)] = r.tau1.eps[j];
+                out.dtau_dqd[(0, s + j)] = r.tau1.eps[rate_lane::<K>(j)];
+            }
+            out.dtau_dqd[(0, 0)] = r.tau1.eps[2 * K];
+        }
+        for i in 0..K {
+            let t = &r.tau[i];
+            out.tau[s + i] = t.re;
+            for j in 0..K {
+                out.dtau_dq[(s + i, s + j)] = t.eps[j];
+                out.dtau_dqd[(s + i, s + j)] = t.eps[rate_lane::<K>(j)];
+                out.dtau_dqdd[(s + i, s + j)] = r.mbar[i.min(j)][i.max(j)].re;
+            }
+            if self.m.slew {
+                out.dtau_dqd[(s + i, 0)] = t.eps[2 * K];
+            }
         }
         Ok(out)
     }
@@ -153,66 +172,74 @@ impl Arm {
         check_input("tau", tau, self.m.n())?;
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
-        let s = self.m.slew as usize;
         let w1 = if self.m.slew { qd[0] } else { 0.0 };
-        let n = self.m.n();
-        let mut out = ForwardDynamicsDerivatives { qdd: Coords::zeros(n), dqdd_dq: CoordMatrix::zeros(n, n), dqdd_dqd: CoordMatrix::zeros(n, n), dqdd_dtau: CoordMatrix::zeros(n, n) };
-        with_links!(self.m.k, K => {
+        let out = with_links!(self.m.k, K => {
             const N: usize = 2 * K + 1;
-            let zero = [0.0; K];
-            let r = self.dual_pass::<K, N>(d, dd, &zero, w1, 0.0, false)?;
-            let mut bias = [0.0; K];
-            let mut mbar = [[0.0; K]; K];
-            for i in 0..K {
-                bias[i] = r.tau[i].re;
-                for j in i..K {
-                    mbar[i][j] = r.mbar[i][j].re;
-                }
-            }
-            // The solve of forward dynamics itself (the same values, so the
-            // same q̈ and the same errors).
-            let qdd = solve_projected(tau, self.m.slew, r.tau1.re, &bias, r.m11.re, &mbar)?;
-            let l = cholesky_factor(&mbar).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
-            let x = &qdd[s..];
-            let m_of = |i: usize, j: usize| &r.mbar[i.min(j)][i.max(j)];
-            // Columns: dτ_ID/d(lane) = ∂b + (∂M̄) q̈, then −M̄⁻¹ of it.
-            for lane in 0..N {
-                let mut rhs = [0.0; K];
-                for i in 0..K {
-                    let mut v = r.tau[i].eps[lane];
-                    for j in 0..K {
-                        v += m_of(i, j).eps[lane] * x[j];
-                    }
-                    rhs[i] = -v;
-                }
-                let col = cholesky_apply(&l, &rhs);
-                let (target, c) = if lane < K { (&mut out.dqdd_dq, s + lane) } else if lane < 2 * K { (&mut out.dqdd_dqd, s + lane - K) } else { (&mut out.dqdd_dqd, 0) };
-                if lane == 2 * K && !self.m.slew {
-                    continue;
-                }
-                for i in 0..K {
-                    target[(s + i, c)] = col[i];
-                }
-                if self.m.slew {
-                    target[(0, c)] = -(r.tau1.eps[lane] + r.m11.eps[lane] * qdd[0]) / r.m11.re;
-                }
-            }
-            for j in 0..K {
-                let mut e = [0.0; K];
-                e[j] = 1.0;
-                let col = cholesky_apply(&l, &e);
-                for i in 0..K {
-                    out.dqdd_dtau[(s + i, s + j)] = col[i];
-                }
-            }
-            if self.m.slew {
-                out.dqdd_dtau[(0, 0)] = 1.0 / r.m11.re;
-            }
-            out.qdd = qdd;
+            self.fd_k::<K, N>(d, dd, w1, tau)?
         });
         if !(out.dqdd_dq.all_finite() && out.dqdd_dqd.all_finite() && out.dqdd_dtau.all_finite()) {
             return Err(Error::NonFiniteResult { what: "forward-dynamics derivatives" });
         }
+        Ok(out)
+    }
+
+    /// [`Arm::forward_dynamics_derivatives`] for K links, N = 2K + 1 lanes
+    /// (not inlined, as [`Arm::id_k`]).
+    #[inline(never)]
+    fn fd_k<const K: usize, const N: usize>(&self, d: &[f64], dd: &[f64], w1: f64, tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
+        let s = self.m.slew as usize;
+        let n = self.m.n();
+        let mut out = ForwardDynamicsDerivatives { qdd: Coords::zeros(n), dqdd_dq: CoordMatrix::zeros(n, n), dqdd_dqd: CoordMatrix::zeros(n, n), dqdd_dtau: CoordMatrix::zeros(n, n) };
+        let zero = [0.0; K];
+        let r = self.dual_pass::<K, N>(d, dd, &zero, w1, 0.0, false)?;
+        let mut bias = [0.0; K];
+        let mut mbar = [[0.0; K]; K];
+        for i in 0..K {
+            bias[i] = r.tau[i].re;
+            for j in i..K {
+                mbar[i][j] = r.mbar[i][j].re;
+            }
+        }
+        // The solve of forward dynamics itself (the same values, so the
+        // same q̈ and the same errors).
+        let qdd = solve_projected(tau, self.m.slew, r.tau1.re, &bias, r.m11.re, &mbar)?;
+        let l = cholesky_factor(&mbar).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
+        let x = &qdd[s..];
+        let m_of = |i: usize, j: usize| &r.mbar[i.min(j)][i.max(j)];
+        // Columns: dτ_ID/d(lane) = ∂b + (∂M̄) q̈, then −M̄⁻¹ of it.
+        for lane in 0..N {
+            let mut rhs = [0.0; K];
+            for i in 0..K {
+                let mut v = r.tau[i].eps[lane];
+                for j in 0..K {
+                    v += m_of(i, j).eps[lane] * x[j];
+                }
+                rhs[i] = -v;
+            }
+            let col = cholesky_apply(&l, &rhs);
+            let (target, c) = if lane < K { (&mut out.dqdd_dq, s + lane) } else if lane < 2 * K { (&mut out.dqdd_dqd, s + lane - K) } else { (&mut out.dqdd_dqd, 0) };
+            if lane == 2 * K && !self.m.slew {
+                continue;
+            }
+            for i in 0..K {
+                target[(s + i, c)] = col[i];
+            }
+            if self.m.slew {
+                target[(0, c)] = -(r.tau1.eps[lane] + r.m11.eps[lane] * qdd[0]) / r.m11.re;
+            }
+        }
+        for j in 0..K {
+            let mut e = [0.0; K];
+            e[j] = 1.0;
+            let col = cholesky_apply(&l, &e);
+            for i in 0..K {
+                out.dqdd_dtau[(s + i, s + j)] = col[i];
+            }
+        }
+        if self.m.slew {
+            out.dqdd_dtau[(0, 0)] = 1.0 / r.m11.re;
+        }
+        out.qdd = qdd;
         Ok(out)
     }
 }

@@ -125,6 +125,13 @@ impl Arm {
         self.m.slew
     }
 
+    /// Whether every loop is local (its fixed pins on the link its joint
+    /// hangs from, as on every preset): the dynamics then take the
+    /// Newton–Euler route, otherwise the Kane sweep (docs/architecture.md).
+    pub fn local_loops(&self) -> bool {
+        self.m.local
+    }
+
     /// Gravitational acceleration, m/s².
     #[inline]
     pub fn g(&self) -> f64 {
