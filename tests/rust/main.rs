@@ -28,3 +28,4 @@ mod stiffness;
 mod charts;
 mod hydraulic_data;
 mod payload;
+mod regressor;

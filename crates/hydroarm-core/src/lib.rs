@@ -64,7 +64,7 @@ pub mod simulate;
 pub mod presets;
 pub mod paper;
 
-pub use algorithms::{check_route, closure, dynamics, ik, kinematics, mass, state};
+pub use algorithms::{check_route, closure, dynamics, identify, ik, kinematics, mass, regressor, state};
 
 pub use closure::Closure;
 pub use fixed::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
@@ -81,6 +81,8 @@ pub use charts::capacity::{Capacity, RatedBy};
 pub use charts::digging::{DigLimit, DiggingForce};
 pub use charts::Chamber;
 pub use mass::CenterOfMass;
+pub use regressor::Regressor;
+pub use identify::{Identification, Identifier, IdentifyOptions, Sample, Unknowns};
 pub use model::arm::Arm;
 pub use state::State;
 pub use paper::{AssemblyMode, Params};
