@@ -878,6 +878,120 @@ class Arm:
         """
         return batch_result(self._native.payload_derivative(self._q(q, "q"), self._q(qd, "qd"), self._q(qdd, "qdd"), errors), errors)
 
+    def _leading(self, args: "tuple[tuple[Any, str], ...]") -> "tuple[list[np.ndarray], tuple[int, ...]]":
+        """States of any leading shape ``(..., n)`` as ``(N, n)`` batches (a
+        ``(n,)`` one stays one state, used for every row) and the leading
+        shape they broadcast to."""
+        arrays = [as_real_array(x, name) for x, name in args]
+        for a, (_, name) in zip(arrays, args):
+            if a.ndim == 0 or a.shape[-1] != self._n:
+                raise InputError(f"{name} must have shape (..., {self._n}), got {a.shape}")
+        lead: "tuple[int, ...]" = ()
+        try:
+            lead = np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
+        except ValueError:
+            shapes = ", ".join(f"{name} {a.shape}" for a, (_, name) in zip(arrays, args))
+            raise InputError(f"leading shapes do not broadcast: {shapes}") from None
+        out = [a if a.ndim == 1 else np.ascontiguousarray(np.broadcast_to(a, lead + a.shape[-1:]).reshape(-1, self._n)) for a in arrays]
+        return out, lead
+
+    def inertial_parameter_names(self) -> List[str]:
+        """The names of the inertial parameters π (docs/model.md §12), the regressor's columns.
+
+        Per body, loop by loop (``{link}``, ``{cylinder}.barrel``,
+        ``{cylinder}.rod``, ``{loop}.rocker``, ``{loop}.coupler``): ``.m``
+        (kg), ``.mcx``, ``.mcy`` (kg·m, the first moments in the body's frame),
+        ``.izz_o`` (kg·m², about the frame's origin) and, for a slewing arm,
+        ``.s0_o``, ``.sa_o``, ``.sb_o`` (kg·m², the slew's second moments about
+        the origin); a slewing arm ends with ``base.slew_moment`` (kg·m²).
+        """
+        return list(self._native.inertial_parameter_names())
+
+    def inertial_parameters(self) -> "tuple[List[str], np.ndarray]":
+        """The arm's own inertial parameters π about each body's frame origin (docs/model.md §12).
+
+        Returns:
+            ``(names, values)``: :meth:`inertial_parameter_names` and a
+            ``(P,)`` array, so that ``τ = Y π`` (:meth:`regressor`).
+        """
+        return self.inertial_parameter_names(), self._native.inertial_parameters()
+
+    def regressor(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
+        """The regressor of inverse dynamics, ``τ = Y(q, q̇, q̈) π`` (docs/model.md §12).
+
+        Each column is exact (by linearity, on the arm's own dynamics
+        route): N·m or N per kg, kg·m or kg·m² of its parameter.
+
+        Args:
+            q, qd, qdd: ``(..., n)`` each (leading shapes broadcast).
+
+        Returns:
+            dict ``{"Y": (..., n, P) array, "names": P names}``; with
+            ``errors="nan"`` the tuple ``(dict, status)``.
+
+        Raises:
+            as :meth:`inverse_dynamics` at the same state.
+        """
+        (qa, qda, qdda), lead = self._leading(((q, "q"), (qd, "qd"), (qdd, "qdd")))
+        names = self.inertial_parameter_names()
+
+        def named(y: np.ndarray) -> Dict[str, Any]:
+            return {"Y": y.reshape(lead + y.shape[-2:]), "names": names}
+
+        result = batch_result(self._native.regressor(qa, qda, qdda, errors), errors, named)
+        if errors == "nan":
+            values, status = result
+            return values, np.asarray(status).reshape(lead)
+        return result
+
+    def identify(
+        self,
+        q: Any,
+        qd: Any,
+        qdd: Any,
+        tau: Any,
+        *,
+        payload: bool = False,
+        weights: Any = None,
+        rank_tolerance: Optional[float] = None,
+        reference: Any = None,
+    ) -> Dict[str, Any]:
+        """Least squares for the inertial parameters π, or the payload mass, from measured motions (docs/model.md §12).
+
+        ``W τ = W Y π`` over every sample (W the weights), solved by an SVD
+        of the column-equilibrated stack: its rank, the identifiable
+        combinations ``c_i·π`` (unit rows) with their estimates and standard
+        errors, and the estimate closest to ``reference`` (default 0: the
+        minimum-norm solution). With ``payload=True``: the payload mass
+        ``m_p`` (kg) on top of the arm as it is, from
+        ``τ − τ_arm = m_p ∂τ/∂m_p`` (:meth:`payload_derivative`).
+
+        Args:
+            q, qd, qdd, tau: ``(..., n)`` each, the samples (leading shapes broadcast).
+            payload: identify the payload mass instead of π.
+            weights: ``(n,)``, per coordinate ``1/σ_i`` (σ_i the noise on τ_i).
+            rank_tolerance: singular values at or below this times the largest count as 0 (default 1e-10).
+            reference: ``(P,)``, the π that the unidentifiable part keeps (e.g. the arm's own).
+
+        Returns:
+            dict: ``names``, ``estimate`` (π̂, or ``[m_p]``), ``rank``,
+            ``combinations`` (rank × P), ``values``, ``standard_errors``,
+            ``identifiable`` (each parameter alone), ``singular_values``,
+            ``residual`` (|W(τ − Yπ̂)|), ``sigma`` (its standard deviation
+            per row), ``samples``, ``rows``; with ``payload`` also ``m_p``
+            and ``m_p_standard_error``.
+
+        Raises:
+            InputError: a wrong shape or a non-finite entry (``state i:`` names the sample).
+            ClosureError, DeadPointError: a sample's state, as :meth:`inverse_dynamics`.
+            OptionError: bad weights, rank tolerance or reference; no samples.
+            SolverError: with ``payload``, samples that do not excite it.
+        """
+        (qa, qda, qdda, taua), _ = self._leading(((q, "q"), (qd, "qd"), (qdd, "qdd"), (tau, "tau")))
+        w = None if weights is None else [float(x) for x in as_real_array(weights, "weights").ravel()]
+        ref = None if reference is None else [float(x) for x in as_real_array(reference, "reference").ravel()]
+        return dict(self._native.identify(qa, qda, qdda, taua, payload, w, rank_tolerance, ref))
+
     def energy(self, q: Any, qd: Any, *, errors: str = "raise") -> Any:
         """Kinetic, potential and total energy (J) of the state.
 

@@ -27,13 +27,16 @@ pub struct PyArm {
     npts: usize,
     /// Number of pins of the loops.
     npins: usize,
+    /// Number of inertial parameters (columns of the regressor).
+    npar: usize,
 }
 
 impl PyArm {
     fn wrap(arm: Arm) -> Self {
         let (n, nz, ntri) = (arm.n(), arm.dependent_names().len(), arm.triangle_names().len());
         let (npts, npins) = (arm.point_names().len(), arm.pin_names().len());
-        PyArm { arm, n, nz, ntri, npts, npins }
+        let npar = arm.inertial_parameters().len();
+        PyArm { arm, n, nz, ntri, npts, npins, npar }
     }
 
     /// The native arm of what the core built, or its error.
@@ -448,6 +451,51 @@ impl PyArm {
         self.each(py, "payload derivative", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, |a, [q, qd, qdd], out| {
             put(out, &a.payload_derivative(q, qd, qdd)?)
         })
+    }
+
+    /// The regressor Y of τ = Y π: (n, P) or (N, n, P).
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn regressor<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        let p = self.npar;
+        self.each(py, "regressor", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n, p], errors, move |a, [q, qd, qdd], out| {
+            let y = a.regressor(q, qd, qdd)?.y;
+            for (i, row) in out.chunks_exact_mut(p).enumerate() {
+                for (j, slot) in row.iter_mut().enumerate() {
+                    *slot = y[(i, j)];
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// The names of the inertial parameters π (the regressor's columns).
+    fn inertial_parameter_names(&self) -> Vec<String> {
+        self.arm.inertial_parameter_names()
+    }
+
+    /// The arm's own inertial parameters π: (P,).
+    fn inertial_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.arm.inertial_parameters())
+    }
+
+    /// Least squares for π (or, with `payload`, the payload mass) from the
+    /// samples q, qd, qdd, tau ((n,) or (N, n) each); a dict.
+    #[pyo3(signature = (q, qd, qdd, tau, payload=false, weights=None, rank_tolerance=None, reference=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn identify<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        payload: bool,
+        weights: Option<Vec<f64>>,
+        rank_tolerance: Option<f64>,
+        reference: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (q, qd, qdd, tau) = (self.states(q, "q")?, self.states(qd, "qd")?, self.states(qdd, "qdd")?, self.states(tau, "tau")?);
+        crate::regressor::identify(py, &self.arm, [&q, &qd, &qdd, &tau], payload, weights, rank_tolerance, reference)
     }
 
     /// (kinetic, potential, total) energy, J: (3,) or (N, 3).

@@ -19,6 +19,7 @@ mod hydraulics;
 mod options;
 mod paper;
 mod params;
+mod regressor;
 mod simulate;
 mod single;
 
