@@ -904,6 +904,9 @@ class Arm:
         ``.izz_o`` (kg·m², about the frame's origin) and, for a slewing arm,
         ``.s0_o``, ``.sa_o``, ``.sb_o`` (kg·m², the slew's second moments about
         the origin); a slewing arm ends with ``base.slew_moment`` (kg·m²).
+
+        Returns:
+            P names, the order of :meth:`inertial_parameters` and of the regressor's columns.
         """
         return list(self._native.inertial_parameter_names())
 
@@ -923,7 +926,7 @@ class Arm:
         route): N·m or N per kg, kg·m or kg·m² of its parameter.
 
         Args:
-            q, qd, qdd: ``(..., n)`` each (leading shapes broadcast).
+            q, qd, qdd: ``(n,)``, ``(N, n)`` or ``(..., n)`` each (leading shapes broadcast).
 
         Returns:
             dict ``{"Y": (..., n, P) array, "names": P names}``; with
@@ -967,7 +970,7 @@ class Arm:
         ``τ − τ_arm = m_p ∂τ/∂m_p`` (:meth:`payload_derivative`).
 
         Args:
-            q, qd, qdd, tau: ``(..., n)`` each, the samples (leading shapes broadcast).
+            q, qd, qdd, tau: ``(n,)``, ``(N, n)`` or ``(..., n)`` each, the samples (leading shapes broadcast).
             payload: identify the payload mass instead of π.
             weights: ``(n,)``, per coordinate ``1/σ_i`` (σ_i the noise on τ_i).
             rank_tolerance: singular values at or below this times the largest count as 0 (default 1e-10).

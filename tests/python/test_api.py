@@ -45,7 +45,7 @@ def test_every_public_name_has_a_docstring():
 
 NOT_PER_STATE = {
     "from_file", "from_toml", "from_json", "from_dict", "preset", "to_file", "to_toml", "to_json",
-    "replace", "with_payload", "summary",
+    "replace", "with_payload", "summary", "inertial_parameter_names", "inertial_parameters",
 }  # fmt: skip
 
 
