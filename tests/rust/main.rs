@@ -29,3 +29,4 @@ mod charts;
 mod hydraulic_data;
 mod payload;
 mod derivatives;
+mod regressor;

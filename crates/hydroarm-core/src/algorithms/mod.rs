@@ -8,6 +8,8 @@
 //! - [`derivatives`]: exact ∂τ/∂(q, q̇, q̈) and ∂q̈/∂(q, q̇, τ), one pass of
 //!   the real-time code over dual numbers;
 //! - [`payload`]: ∂τ/∂m_p, the payload mass's share of inverse dynamics;
+//! - [`regressor`]: τq = Y(q, q̇, q̈) π, linear in the inertial parameters;
+//! - [`identify`]: least squares for π (or a payload mass) from samples;
 //! - [`ik`]: inverse kinematics, every branch;
 //! - [`dynamics`]: inverse and forward dynamics, λ, pin forces, energies;
 //! - `rnea`: the recursive Newton–Euler route for arms with local loops;
@@ -23,9 +25,11 @@ pub mod check_route;
 pub mod closure;
 pub mod derivatives;
 pub mod dynamics;
+pub mod identify;
 pub mod ik;
 pub mod kinematics;
 pub mod mass;
 pub mod payload;
+pub mod regressor;
 pub(crate) mod rnea;
 pub mod state;
