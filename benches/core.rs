@@ -104,6 +104,12 @@ fn dynamics<M: Measurement>(c: &mut Criterion<M>, p: &Bench) {
     p.per_call(&mut g, "forward_dynamics", |arm, st| arm.forward_dynamics(&st.q, &st.qd, &st.tau));
     p.per_call(&mut g, "constraint_forces", |arm, st| arm.constraint_forces(&st.q, &st.qd, &st.qdd));
     g.finish();
+    // Exact derivatives (docs/model.md §13): one dual pass, beside one
+    // inverse-dynamics call of the group above.
+    let mut g = c.benchmark_group("derivatives");
+    p.per_call(&mut g, "inverse_dynamics_derivatives", |arm, st| arm.inverse_dynamics_derivatives(&st.q, &st.qd, &st.qdd));
+    p.per_call(&mut g, "forward_dynamics_derivatives", |arm, st| arm.forward_dynamics_derivatives(&st.q, &st.qd, &st.tau));
+    g.finish();
 }
 
 /// The force law of the RK45-step benchmark: the paper's forces for the

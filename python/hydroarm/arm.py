@@ -919,6 +919,70 @@ class Arm:
         """
         return self.inertial_parameter_names(), self._native.inertial_parameters()
 
+    def _packed_derivatives(self, native: Any, args: "tuple[tuple[Any, str], ...]", keys: "tuple[str, str, str, str]", errors: str) -> Any:
+        """A native derivatives call over states of any leading shape, its
+        packed ``(..., n, 1 + 3n)`` rows split into a dict of arrays."""
+        arrays, lead = self._leading(args)
+        n = self._n
+
+        def split(a: np.ndarray) -> Dict[str, np.ndarray]:
+            a = a.reshape(lead + (n, 1 + 3 * n))
+            return {
+                keys[0]: a[..., 0].copy(),
+                keys[1]: a[..., 1 : 1 + n].copy(),
+                keys[2]: a[..., 1 + n : 1 + 2 * n].copy(),
+                keys[3]: a[..., 1 + 2 * n :].copy(),
+            }
+
+        result = batch_result(native(*arrays, errors), errors, split)
+        if errors == "nan":
+            values, status = result
+            return values, np.asarray(status).reshape(lead)
+        return result
+
+    def inverse_dynamics_derivatives(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
+        """Exact first derivatives of inverse dynamics (docs/model.md §13).
+
+        One pass of the real-time Newton–Euler (or Kane) code over dual
+        numbers: no step size, exact to rounding; ``∂τ/∂q̈`` is the
+        projected mass matrix M̄. Rows are τ's entries, columns q's (the
+        slew's column of ``dtau_dq`` is zero: the arm turns as a whole).
+
+        Args:
+            q, qd, qdd: ``(n,)``, ``(N, n)`` or ``(..., n)`` each (leading shapes broadcast).
+
+        Returns:
+            dict with ``"tau"`` ``(..., n)`` and ``"dtau_dq"``, ``"dtau_dqd"``,
+            ``"dtau_dqdd"`` ``(..., n, n)``; with ``errors="nan"`` the tuple
+            ``(dict, status)``.
+
+        Raises:
+            as :meth:`inverse_dynamics` at the same state (the same error).
+        """
+        args = ((q, "q"), (qd, "qd"), (qdd, "qdd"))
+        return self._packed_derivatives(self._native.inverse_dynamics_derivatives, args, ("tau", "dtau_dq", "dtau_dqd", "dtau_dqdd"), errors)
+
+    def forward_dynamics_derivatives(self, q: Any, qd: Any, tau: Any, *, errors: str = "raise") -> Any:
+        """Exact first derivatives of forward dynamics (docs/model.md §13).
+
+        ``M̄ q̈ = τ − b(q, q̇)`` differentiated at the solved q̈, from one dual
+        pass: ``∂q̈/∂x = −M̄⁻¹ (∂b/∂x + (∂M̄/∂x) q̈)`` and ``∂q̈/∂τ = M̄⁻¹``.
+        ``qdd`` is :meth:`forward_dynamics`'s to the bit.
+
+        Args:
+            q, qd, tau: ``(n,)``, ``(N, n)`` or ``(..., n)`` each (leading shapes broadcast).
+
+        Returns:
+            dict with ``"qdd"`` ``(..., n)`` and ``"dqdd_dq"``, ``"dqdd_dqd"``,
+            ``"dqdd_dtau"`` ``(..., n, n)``; with ``errors="nan"`` the tuple
+            ``(dict, status)``.
+
+        Raises:
+            as :meth:`forward_dynamics` at the same state (the same error).
+        """
+        args = ((q, "q"), (qd, "qd"), (tau, "tau"))
+        return self._packed_derivatives(self._native.forward_dynamics_derivatives, args, ("qdd", "dqdd_dq", "dqdd_dqd", "dqdd_dtau"), errors)
+
     def regressor(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
         """The regressor of inverse dynamics, ``τ = Y(q, q̇, q̈) π`` (docs/model.md §12).
 

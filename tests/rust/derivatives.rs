@@ -20,6 +20,12 @@ use crate::common::dm;
 use hydroarm::nalgebra::DMatrix;
 use hydroarm::{Arm, CoordMatrix, Coords, Error};
 
+/// Runs `f` on a thread with a 256 MB stack: this test profile is
+/// unoptimised, where a dual pass's frame is 0.3–3 MB (docs/model.md §13).
+fn big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new().stack_size(256 << 20).spawn(f).expect("thread").join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+}
+
 /// The used n × n part as a DMatrix.
 fn mat(m: &CoordMatrix) -> DMatrix<f64> {
     dm(m).view((0, 0), (m.nrows(), m.ncols())).into_owned()
@@ -64,110 +70,116 @@ fn states(preset: bool) -> usize {
 
 #[test]
 fn inverse_dynamics_derivatives_equal_differences_and_the_other_routes() {
-    let mut fd_q = Worst::new("dtau/dq vs Richardson differences", 1e-6);
-    let mut fd_qd = Worst::new("dtau/dqd vs Richardson differences", 1e-6);
-    let mut kane = Worst::new("dtau/d(q, qd) Kane dual vs Newton-Euler dual", 1e-12);
-    let mut polar = Worst::new("dtau/dqd vs polarisation of C(q, qd) qd", 1e-12);
-    let mut mass = Worst::new("dtau/dqdd vs mass_matrix", 1e-14);
-    let mut tau = Worst::new("tau vs inverse_dynamics", 1e-15);
-    for case in all_cases() {
-        let arm = &case.arm;
-        let n = arm.n();
-        let mut rng = Rng::new(0xD1FF ^ case.name.len() as u64);
-        for _ in 0..states(case.preset) {
-            let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
-            let qd = random_qd(arm, &mut rng, 1.0);
-            let qdd = random_qdd(arm, &mut rng);
-            let at = || format!("{} q {:?} qd {:?} qdd {:?}", case.name, q.as_slice(), qd.as_slice(), qdd.as_slice());
-            let d = arm.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap_or_else(|e| panic!("{}: {e}", at()));
-            let t = arm.inverse_dynamics(&q, &qd, &qdd).unwrap();
-            tau.add(rel_err(&d.tau, &t, 1.0), at);
-            let (dq, dqd) = (mat(&d.dtau_dq), mat(&d.dtau_dqd));
-            // Differences: steps in m (and rad, m/s, rad/s).
-            fd_q.add(fd_err(&dq, 1.0, |j, h| arm.inverse_dynamics(&plus(&q, j, h), &qd, &qdd).unwrap()), at);
-            fd_qd.add(fd_err(&dqd, 1e-3, |j, h| arm.inverse_dynamics(&q, &plus(&qd, j, h), &qdd).unwrap()), at);
-            // C̄(q, q̇)q̇ is a quadratic form in q̇: its central difference is
-            // exact for any step, here of the size of q̇ itself.
-            let sigma = qd.as_slice().iter().fold(0.1f64, |m, x| m.max(x.abs()));
-            let mut pol = DMatrix::zeros(n, n);
-            for j in 0..n {
-                let (p, m) = (arm.coriolis(&q, &plus(&qd, j, sigma)).unwrap(), arm.coriolis(&q, &plus(&qd, j, -sigma)).unwrap());
-                for i in 0..n {
-                    pol[(i, j)] = (p[i] - m[i]) / (2.0 * sigma);
+    big_stack(|| {
+        let mut fd_q = Worst::new("dtau/dq vs Richardson differences", 1e-6);
+        let mut fd_qd = Worst::new("dtau/dqd vs Richardson differences", 1e-6);
+        let mut kane = Worst::new("dtau/d(q, qd) Kane dual vs Newton-Euler dual", 1e-12);
+        let mut polar = Worst::new("dtau/dqd vs polarisation of C(q, qd) qd", 1e-12);
+        let mut mass = Worst::new("dtau/dqdd vs mass_matrix", 1e-14);
+        let mut tau = Worst::new("tau vs inverse_dynamics", 1e-15);
+        for case in all_cases() {
+            let arm = &case.arm;
+            let n = arm.n();
+            let mut rng = Rng::new(0xD1FF ^ case.name.len() as u64);
+            for _ in 0..states(case.preset) {
+                let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
+                let qd = random_qd(arm, &mut rng, 1.0);
+                let qdd = random_qdd(arm, &mut rng);
+                let at = || format!("{} q {:?} qd {:?} qdd {:?}", case.name, q.as_slice(), qd.as_slice(), qdd.as_slice());
+                let d = arm.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap_or_else(|e| panic!("{}: {e}", at()));
+                let t = arm.inverse_dynamics(&q, &qd, &qdd).unwrap();
+                tau.add(rel_err(&d.tau, &t, 1.0), at);
+                let (dq, dqd) = (mat(&d.dtau_dq), mat(&d.dtau_dqd));
+                // Differences: steps in m (and rad, m/s, rad/s).
+                fd_q.add(fd_err(&dq, 1.0, |j, h| arm.inverse_dynamics(&plus(&q, j, h), &qd, &qdd).unwrap()), at);
+                fd_qd.add(fd_err(&dqd, 1e-3, |j, h| arm.inverse_dynamics(&q, &plus(&qd, j, h), &qdd).unwrap()), at);
+                // C̄(q, q̇)q̇ is a quadratic form in q̇: its central difference is
+                // exact for any step, here of the size of q̇ itself.
+                let sigma = qd.as_slice().iter().fold(0.1f64, |m, x| m.max(x.abs()));
+                let mut pol = DMatrix::zeros(n, n);
+                for j in 0..n {
+                    let (p, m) = (arm.coriolis(&q, &plus(&qd, j, sigma)).unwrap(), arm.coriolis(&q, &plus(&qd, j, -sigma)).unwrap());
+                    for i in 0..n {
+                        pol[(i, j)] = (p[i] - m[i]) / (2.0 * sigma);
+                    }
+                }
+                polar.add(mat_err(&dqd, &pol, 1e-3), at);
+                mass.add(mat_err(&mat(&d.dtau_dqdd), &mat(&arm.mass_matrix(&q).unwrap()), 1e-3), at);
+                if arm.local_loops() {
+                    let k = arm.inverse_dynamics_derivatives_by_kane(&q, &qd, &qdd).unwrap();
+                    kane.add(mat_err(&mat(&k.dtau_dq), &dq, 1.0).max(mat_err(&mat(&k.dtau_dqd), &dqd, 1e-3)), at);
                 }
             }
-            polar.add(mat_err(&dqd, &pol, 1e-3), at);
-            mass.add(mat_err(&mat(&d.dtau_dqdd), &mat(&arm.mass_matrix(&q).unwrap()), 1e-3), at);
-            if arm.local_loops() {
-                let k = arm.inverse_dynamics_derivatives_by_kane(&q, &qd, &qdd).unwrap();
-                kane.add(mat_err(&mat(&k.dtau_dq), &dq, 1.0).max(mat_err(&mat(&k.dtau_dqd), &dqd, 1e-3)), at);
-            }
         }
-    }
-    for w in [&fd_q, &fd_qd, &kane, &polar, &mass, &tau] {
-        w.finish();
-    }
+        for w in [&fd_q, &fd_qd, &kane, &polar, &mass, &tau] {
+            w.finish();
+        }
+    });
 }
 
 #[test]
 fn forward_dynamics_derivatives_equal_differences_and_inverse_dynamics() {
-    let mut fd_q = Worst::new("dqdd/dq vs Richardson differences", 1e-6);
-    let mut fd_qd = Worst::new("dqdd/dqd vs Richardson differences", 1e-6);
-    let mut inv = Worst::new("dqdd/d(q, qd) vs -Mbar^-1 dtau/d(q, qd) at qdd", 1e-12);
-    let mut minv = Worst::new("dqdd/dtau vs the inverse of mass_matrix", 1e-12);
-    for case in all_cases() {
-        let arm = &case.arm;
-        let mut rng = Rng::new(0xFD ^ case.name.len() as u64);
-        for _ in 0..states(case.preset) {
-            let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
-            let qd = random_qd(arm, &mut rng, 1.0);
-            let tau = random_tau(arm, &q, &mut rng);
-            let at = || format!("{} q {:?} qd {:?} tau {:?}", case.name, q.as_slice(), qd.as_slice(), tau.as_slice());
-            let f = arm.forward_dynamics_derivatives(&q, &qd, &tau).unwrap_or_else(|e| panic!("{}: {e}", at()));
-            let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
-            assert_eq!(f.qdd.as_slice(), qdd.as_slice(), "{}", at());
-            let (dq, dqd) = (mat(&f.dqdd_dq), mat(&f.dqdd_dqd));
-            fd_q.add(fd_err(&dq, 1.0, |j, h| arm.forward_dynamics(&plus(&q, j, h), &qd, &tau).unwrap()), at);
-            fd_qd.add(fd_err(&dqd, 1.0, |j, h| arm.forward_dynamics(&q, &plus(&qd, j, h), &tau).unwrap()), at);
-            let m = mat(&arm.mass_matrix(&q).unwrap());
-            let m_inv = m.clone().lu().try_inverse().expect("M̄ is regular away from dead points");
-            minv.add(mat_err(&mat(&f.dqdd_dtau), &m_inv, 1e-6), at);
-            let i = arm.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap();
-            // Relative to the product's own scale, max (|M̄⁻¹| |∂τ|)_ij (its
-            // rounding bound), not to its entries, which cancel.
-            let prod_err = |x: &DMatrix<f64>, t: &DMatrix<f64>| {
-                let scale = (m_inv.abs() * t.abs()).max().max(1e-300);
-                (x - (-&m_inv * t)).abs().max() / scale
-            };
-            inv.add(prod_err(&dq, &mat(&i.dtau_dq)).max(prod_err(&dqd, &mat(&i.dtau_dqd))), at);
+    big_stack(|| {
+        let mut fd_q = Worst::new("dqdd/dq vs Richardson differences", 1e-6);
+        let mut fd_qd = Worst::new("dqdd/dqd vs Richardson differences", 1e-6);
+        let mut inv = Worst::new("dqdd/d(q, qd) vs -Mbar^-1 dtau/d(q, qd) at qdd", 1e-12);
+        let mut minv = Worst::new("dqdd/dtau vs the inverse of mass_matrix", 1e-12);
+        for case in all_cases() {
+            let arm = &case.arm;
+            let mut rng = Rng::new(0xFD ^ case.name.len() as u64);
+            for _ in 0..states(case.preset) {
+                let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
+                let qd = random_qd(arm, &mut rng, 1.0);
+                let tau = random_tau(arm, &q, &mut rng);
+                let at = || format!("{} q {:?} qd {:?} tau {:?}", case.name, q.as_slice(), qd.as_slice(), tau.as_slice());
+                let f = arm.forward_dynamics_derivatives(&q, &qd, &tau).unwrap_or_else(|e| panic!("{}: {e}", at()));
+                let qdd = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+                assert_eq!(f.qdd.as_slice(), qdd.as_slice(), "{}", at());
+                let (dq, dqd) = (mat(&f.dqdd_dq), mat(&f.dqdd_dqd));
+                fd_q.add(fd_err(&dq, 1.0, |j, h| arm.forward_dynamics(&plus(&q, j, h), &qd, &tau).unwrap()), at);
+                fd_qd.add(fd_err(&dqd, 1.0, |j, h| arm.forward_dynamics(&q, &plus(&qd, j, h), &tau).unwrap()), at);
+                let m = mat(&arm.mass_matrix(&q).unwrap());
+                let m_inv = m.clone().lu().try_inverse().expect("M̄ is regular away from dead points");
+                minv.add(mat_err(&mat(&f.dqdd_dtau), &m_inv, 1e-6), at);
+                let i = arm.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap();
+                // Relative to the product's own scale, max (|M̄⁻¹| |∂τ|)_ij (its
+                // rounding bound), not to its entries, which cancel.
+                let prod_err = |x: &DMatrix<f64>, t: &DMatrix<f64>| {
+                    let scale = (m_inv.abs() * t.abs()).max().max(1e-300);
+                    (x - (-&m_inv * t)).abs().max() / scale
+                };
+                inv.add(prod_err(&dq, &mat(&i.dtau_dq)).max(prod_err(&dqd, &mat(&i.dtau_dqd))), at);
+            }
         }
-    }
-    for w in [&fd_q, &fd_qd, &inv, &minv] {
-        w.finish();
-    }
+        for w in [&fd_q, &fd_qd, &inv, &minv] {
+            w.finish();
+        }
+    });
 }
 
 #[test]
 fn derivatives_refuse_what_the_dynamics_refuse_with_the_same_error() {
-    let arm = Arm::default();
-    let z = Coords::zeros(3);
-    // The paper's arm at a dead point of its first loop, and strokes its
-    // loops cannot take.
-    for q in [[0.0, 0.3, 0.2], [0.0, 5.0, 0.1], [0.0, 0.1, -5.0]] {
-        let q = Coords::from_slice(&q).unwrap();
-        let id = arm.inverse_dynamics(&q, &z, &z).unwrap_err().to_string();
-        let fd = arm.forward_dynamics(&q, &z, &z).unwrap_err().to_string();
-        assert_eq!(arm.inverse_dynamics_derivatives(&q, &z, &z).unwrap_err().to_string(), id);
-        assert_eq!(arm.forward_dynamics_derivatives(&q, &z, &z).unwrap_err().to_string(), fd);
-    }
-    let q = Coords::from_slice(&[0.0, 0.1, 0.1]).unwrap();
-    match arm.inverse_dynamics_derivatives(&q, &Coords::zeros(2), &z) {
-        Err(Error::WrongLength { name: "qd", len: 2, expected: 3 }) => {}
-        other => panic!("expected a length error, got {other:?}"),
-    }
-    let nan = Coords::from_slice(&[0.0, f64::NAN, 0.0]).unwrap();
-    match arm.forward_dynamics_derivatives(&q, &z, &nan) {
-        Err(Error::NonFinite { name: "tau", index: 1, .. }) => {}
-        other => panic!("expected a non-finite error, got {other:?}"),
-    }
+    big_stack(|| {
+        let arm = Arm::default();
+        let z = Coords::zeros(3);
+        // The paper's arm at a dead point of its first loop, and strokes its
+        // loops cannot take.
+        for q in [[0.0, 0.3, 0.2], [0.0, 5.0, 0.1], [0.0, 0.1, -5.0]] {
+            let q = Coords::from_slice(&q).unwrap();
+            let id = arm.inverse_dynamics(&q, &z, &z).unwrap_err().to_string();
+            let fd = arm.forward_dynamics(&q, &z, &z).unwrap_err().to_string();
+            assert_eq!(arm.inverse_dynamics_derivatives(&q, &z, &z).unwrap_err().to_string(), id);
+            assert_eq!(arm.forward_dynamics_derivatives(&q, &z, &z).unwrap_err().to_string(), fd);
+        }
+        let q = Coords::from_slice(&[0.0, 0.1, 0.1]).unwrap();
+        match arm.inverse_dynamics_derivatives(&q, &Coords::zeros(2), &z) {
+            Err(Error::WrongLength { name: "qd", len: 2, expected: 3 }) => {}
+            other => panic!("expected a length error, got {other:?}"),
+        }
+        let nan = Coords::from_slice(&[0.0, f64::NAN, 0.0]).unwrap();
+        match arm.forward_dynamics_derivatives(&q, &z, &nan) {
+            Err(Error::NonFinite { name: "tau", index: 1, .. }) => {}
+            other => panic!("expected a non-finite error, got {other:?}"),
+        }
+    });
 }

@@ -7,7 +7,8 @@
 //! dynamics, M̄, energy, λ and pin forces, inverse kinematics (one target,
 //! continuation, a path into a preallocated output), the centre of mass,
 //! lift capacity (at a pose, and at a point with the pitch free) and
-//! digging forces, calls that fail (a dead
+//! digging forces, the exact derivatives of inverse and forward dynamics
+//! (one pass over dual numbers), calls that fail (a dead
 //! point, a stroke out of the assembly domain, NaN, a q of the wrong
 //! length, an unreachable target) and RK45 steps of the arm's forward
 //! dynamics with dense output.
@@ -173,6 +174,11 @@ fn exercise(c: &Case, out: &mut [Coords]) -> f64 {
         sink += arm.center_of_mass(q).unwrap().mass + arm.capacity_at_pose(q).unwrap().rated;
         sink += arm.digging_force(q, arm.links() - 1, 1).map(|d| d.force).unwrap_or(0.0);
         sink += arm.payload_derivative(q, qd, qdd).unwrap()[0];
+        // Exact derivatives: one pass over dual numbers (docs/model.md §13).
+        let d = arm.inverse_dynamics_derivatives(q, qd, qdd).unwrap();
+        sink += d.dtau_dq[(0, 0)] + d.dtau_dqd[(0, 0)];
+        let tau = arm.inverse_dynamics(q, qd, qdd).unwrap();
+        sink += arm.forward_dynamics_derivatives(q, qd, &tau).unwrap().dqdd_dq[(0, 0)];
     }
     for (e, (q, _, _)) in c.targets.iter().zip(&c.states).take(3) {
         // The tool point's distance from the slew axis, its height, its

@@ -111,7 +111,7 @@ pub(crate) struct Dual<const N: usize> {
 
 impl<const N: usize> Dual<N> {
     /// The value x seeded with ∂x/∂(direction i) = 1.
-    #[inline(always)]
+    #[inline]
     pub fn seeded(x: f64, i: usize) -> Self {
         let mut eps = [0.0; N];
         if let Some(e) = eps.get_mut(i) {
@@ -119,134 +119,152 @@ impl<const N: usize> Dual<N> {
         }
         Dual { re: x, eps }
     }
-    #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> [f64; N] {
-        let mut e = self.eps;
-        for x in &mut e {
-            *x = f(*x);
-        }
-        e
-    }
-    #[inline(always)]
-    fn zip(a: [f64; N], b: [f64; N], f: impl Fn(f64, f64) -> f64) -> [f64; N] {
-        let mut e = a;
-        for i in 0..N {
-            e[i] = f(a[i], b[i]);
-        }
-        e
-    }
-    /// The value with derivative factor k: f(x) with f'(x) = k.
-    #[inline(always)]
+    /// f(x) where f(x₀) = `value` and f'(x₀) = k.
+    #[inline]
     fn chain(self, value: f64, k: f64) -> Self {
-        Dual { re: value, eps: self.map(|e| e * k) }
+        let mut eps = self.eps;
+        for e in &mut eps {
+            *e *= k;
+        }
+        Dual { re: value, eps }
     }
 }
 
+// The lanes in plain loops (no closures: an unoptimised build compiles
+// each closure of each width as a function of its own), each operation
+// `#[inline]`, not `always`: an optimised build inlines them, an
+// unoptimised one calls them, which keeps the passes over dual numbers
+// (thousands of operations) small to compile and their frames small.
 impl<const N: usize> Add for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn add(self, o: Self) -> Self {
-        Dual { re: self.re + o.re, eps: Self::zip(self.eps, o.eps, |a, b| a + b) }
+        let mut eps = self.eps;
+        for i in 0..N {
+            eps[i] += o.eps[i];
+        }
+        Dual { re: self.re + o.re, eps }
     }
 }
 impl<const N: usize> Sub for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn sub(self, o: Self) -> Self {
-        Dual { re: self.re - o.re, eps: Self::zip(self.eps, o.eps, |a, b| a - b) }
+        let mut eps = self.eps;
+        for i in 0..N {
+            eps[i] -= o.eps[i];
+        }
+        Dual { re: self.re - o.re, eps }
     }
 }
 impl<const N: usize> Mul for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn mul(self, o: Self) -> Self {
         let (a, b) = (self.re, o.re);
-        Dual { re: a * b, eps: Self::zip(self.eps, o.eps, |x, y| x * b + a * y) }
+        let mut eps = self.eps;
+        for i in 0..N {
+            eps[i] = eps[i] * b + a * o.eps[i];
+        }
+        Dual { re: a * b, eps }
     }
 }
 impl<const N: usize> Div for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn div(self, o: Self) -> Self {
         // (a/b)' = (a' − (a/b) b')/b.
         let q = self.re / o.re;
         let inv = 1.0 / o.re;
-        Dual { re: q, eps: Self::zip(self.eps, o.eps, |x, y| (x - q * y) * inv) }
+        let mut eps = self.eps;
+        for i in 0..N {
+            eps[i] = (eps[i] - q * o.eps[i]) * inv;
+        }
+        Dual { re: q, eps }
     }
 }
 impl<const N: usize> Neg for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn neg(self) -> Self {
-        Dual { re: -self.re, eps: self.map(|e| -e) }
+        let mut eps = self.eps;
+        for e in &mut eps {
+            *e = -*e;
+        }
+        Dual { re: -self.re, eps }
     }
 }
 impl<const N: usize> AddAssign for Dual<N> {
-    #[inline(always)]
+    #[inline]
     fn add_assign(&mut self, o: Self) {
-        *self = *self + o;
+        self.re += o.re;
+        for i in 0..N {
+            self.eps[i] += o.eps[i];
+        }
     }
 }
 impl<const N: usize> SubAssign for Dual<N> {
-    #[inline(always)]
+    #[inline]
     fn sub_assign(&mut self, o: Self) {
-        *self = *self - o;
+        self.re -= o.re;
+        for i in 0..N {
+            self.eps[i] -= o.eps[i];
+        }
     }
 }
 impl<const N: usize> Add<f64> for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn add(self, c: f64) -> Self {
         Dual { re: self.re + c, eps: self.eps }
     }
 }
 impl<const N: usize> Sub<f64> for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn sub(self, c: f64) -> Self {
         Dual { re: self.re - c, eps: self.eps }
     }
 }
 impl<const N: usize> Mul<f64> for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn mul(self, c: f64) -> Self {
-        Dual { re: self.re * c, eps: self.map(|e| e * c) }
+        self.chain(self.re * c, c)
     }
 }
 impl<const N: usize> Div<f64> for Dual<N> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn div(self, c: f64) -> Self {
-        let inv = 1.0 / c;
-        Dual { re: self.re / c, eps: self.map(|e| e * inv) }
+        self.chain(self.re / c, 1.0 / c)
     }
 }
 
 impl<const N: usize> Real for Dual<N> {
-    #[inline(always)]
+    #[inline]
     fn cst(x: f64) -> Self {
         Dual { re: x, eps: [0.0; N] }
     }
-    #[inline(always)]
+    #[inline]
     fn re(self) -> f64 {
         self.re
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> Self {
         let s = fsqrt(self.re);
         self.chain(s, 0.5 / s)
     }
-    #[inline(always)]
+    #[inline]
     fn recip(self) -> Self {
         let r = 1.0 / self.re;
         self.chain(r, -r * r)
     }
-    #[inline(always)]
+    #[inline]
     fn max0(self) -> Self {
         if self.re > 0.0 { self } else { Self::cst(0.0) }
     }
-    #[inline(always)]
+    #[inline]
     fn clamp1(self) -> Self {
         if self.re > 1.0 {
             Self::cst(1.0)
@@ -256,12 +274,16 @@ impl<const N: usize> Real for Dual<N> {
             self
         }
     }
-    #[inline(always)]
+    #[inline]
     fn hypot(self, y: Self) -> Self {
         let h = fhypot(self.re, y.re);
         let inv = if h > 0.0 { 1.0 / h } else { 0.0 };
         let (a, b) = (self.re * inv, y.re * inv);
-        Dual { re: h, eps: Self::zip(self.eps, y.eps, |x, z| a * x + b * z) }
+        let mut eps = self.eps;
+        for i in 0..N {
+            eps[i] = a * eps[i] + b * y.eps[i];
+        }
+        Dual { re: h, eps }
     }
 }
 

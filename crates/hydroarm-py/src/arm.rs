@@ -7,7 +7,7 @@ use crate::batch::{self, Batch, Input, OnError};
 use crate::errors::{to_pyerr, to_pyerr_at, InputError};
 use crate::single;
 use hydroarm::description::Inertia;
-use hydroarm::{Arm, Coords, IkSolutions, Payload, Vector3};
+use hydroarm::{Arm, CoordMatrix, Coords, IkSolutions, Payload, Vector3};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -161,6 +161,19 @@ mod kernel {
 fn put(out: &mut [f64], value: &[f64]) -> hydroarm::Result<()> {
     out.copy_from_slice(value);
     Ok(())
+}
+
+/// One state's derivatives as n rows [v_i, A_i, B_i, C_i] (row-major, width
+/// 1 + 3n), the layout Python's wrapper splits.
+fn put_packed(out: &mut [f64], n: usize, v: &Coords, m: [&CoordMatrix; 3]) {
+    for (i, row) in out.chunks_exact_mut(1 + 3 * n).enumerate() {
+        row[0] = v[i];
+        for (b, mat) in m.iter().enumerate() {
+            for j in 0..n {
+                row[1 + b * n + j] = mat[(i, j)];
+            }
+        }
+    }
 }
 
 /// Copies rows of 3 (points, forces) into one state's slot.
@@ -450,6 +463,30 @@ impl PyArm {
     fn payload_derivative<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
         self.each(py, "payload derivative", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[self.n], errors, |a, [q, qd, qdd], out| {
             put(out, &a.payload_derivative(q, qd, qdd)?)
+        })
+    }
+
+    /// ∂τ/∂(q, q̇, q̈) with τ, packed per state as n rows
+    /// [τ_i, ∂τ_i/∂q, ∂τ_i/∂q̇, ∂τ_i/∂q̈]: (n, 1 + 3n) or (N, n, 1 + 3n).
+    #[pyo3(signature = (q, qd, qdd, errors=None))]
+    fn inverse_dynamics_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        let n = self.n;
+        self.each(py, "inverse-dynamics derivatives", [(q, "q"), (qd, "qd"), (qdd, "qdd")], &[n, 1 + 3 * n], errors, move |a, [q, qd, qdd], out| {
+            let d = a.inverse_dynamics_derivatives(q, qd, qdd)?;
+            put_packed(out, n, &d.tau, [&d.dtau_dq, &d.dtau_dqd, &d.dtau_dqdd]);
+            Ok(())
+        })
+    }
+
+    /// ∂q̈/∂(q, q̇, τ) with q̈, packed as [`Self::inverse_dynamics_derivatives`]:
+    /// (n, 1 + 3n) or (N, n, 1 + 3n).
+    #[pyo3(signature = (q, qd, tau, errors=None))]
+    fn forward_dynamics_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        let n = self.n;
+        self.each(py, "forward-dynamics derivatives", [(q, "q"), (qd, "qd"), (tau, "tau")], &[n, 1 + 3 * n], errors, move |a, [q, qd, tau], out| {
+            let d = a.forward_dynamics_derivatives(q, qd, tau)?;
+            put_packed(out, n, &d.qdd, [&d.dqdd_dq, &d.dqdd_dqd, &d.dqdd_dtau]);
+            Ok(())
         })
     }
 
