@@ -11,9 +11,10 @@
 //!   velocity terms C̄(q, q̇)q̇, a quadratic form in q̇, whose central
 //!   difference is exact for any step (any arm); ∂τ/∂q̈ against
 //!   `mass_matrix`, ∂q̈/∂τ against its inverse (nalgebra's LU), ∂q̈/∂(q, q̇)
-//!   against −M̄⁻¹ ∂τ/∂(q, q̇) of inverse dynamics at the solved q̈ (a dual
-//!   pass at q̈, where forward dynamics differentiates one at q̈ = 0;
-//!   relative to the product's scale max (|M̄⁻¹| |∂τ|)_ij).
+//!   against −M̄⁻¹ ∂τ/∂(q, q̇) of inverse dynamics at the solved q̈ through
+//!   the Kane sweep (on local arms; forward dynamics' own derivatives take
+//!   the Newton–Euler pass), relative to the product's scale
+//!   max (|M̄⁻¹| |∂τ|)_ij.
 
 use crate::arms::{all_cases, full, random_q, random_qd, random_qdd, random_tau, rel_err, richardson, Rng, Worst};
 use crate::common::dm;
@@ -141,7 +142,9 @@ fn forward_dynamics_derivatives_equal_differences_and_inverse_dynamics() {
                 let m = mat(&arm.mass_matrix(&q).unwrap());
                 let m_inv = m.clone().lu().try_inverse().expect("M̄ is regular away from dead points");
                 minv.add(mat_err(&mat(&f.dqdd_dtau), &m_inv, 1e-6), at);
-                let i = arm.inverse_dynamics_derivatives(&q, &qd, &qdd).unwrap();
+                // Through the other recursion where there is one (local loops):
+            // forward dynamics' own derivatives use the Newton–Euler pass.
+            let i = if arm.local_loops() { arm.inverse_dynamics_derivatives_by_kane(&q, &qd, &qdd) } else { arm.inverse_dynamics_derivatives(&q, &qd, &qdd) }.unwrap();
                 // Relative to the product's own scale, max (|M̄⁻¹| |∂τ|)_ij (its
                 // rounding bound), not to its entries, which cancel.
                 let prod_err = |x: &DMatrix<f64>, t: &DMatrix<f64>| {

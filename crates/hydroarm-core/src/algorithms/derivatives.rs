@@ -4,13 +4,14 @@
 //! control, linearisation and stiff integration.
 //!
 //! They come from the real-time pass itself, run once over dual numbers
-//! ([`crate::scalar::Dual`]) seeded in the 2K + 1 directions d, ḋ and θ̇1:
+//! (`scalar::Dual`) seeded in the 2K + 1 directions d, ḋ and θ̇1:
 //! no second model, no step size, exact to rounding. ∂τ/∂θ1 = 0 (the arm
-//! turns as a whole about the slew axis). Forward dynamics differentiates
-//! M̄(q) q̈ = τ − b(q, q̇) at the solved q̈:
-//! ∂q̈/∂x = −M̄⁻¹ (∂b/∂x + (∂M̄/∂x) q̈) for x = q, q̇, with b, M̄ and their
-//! tangents from one dual pass at q̈ = 0 (the same pass whose values
-//! [`Arm::forward_dynamics`] solves with, so q̈ is the same to the bit).
+//! turns as a whole about the slew axis); M̄ comes from the `f64` pass of
+//! [`Arm::mass_matrix`]. Forward dynamics differentiates M̄(q) q̈ = τ − b(q, q̇)
+//! at the q̈ that [`Arm::forward_dynamics`] solves for (its own pass and
+//! solve, so the same q̈ to the bit): ∂q̈/∂x = −M̄⁻¹ ∂τ_ID/∂x for x = q, q̇,
+//! ∂τ_ID/∂x = ∂b/∂x + (∂M̄/∂x) q̈ being inverse dynamics' derivatives at
+//! (q, q̇, q̈).
 
 use crate::model::arm::Arm;
 use crate::algorithms::closure::with_links;
@@ -58,7 +59,7 @@ const fn rate_lane<const K: usize>(i: usize) -> usize {
 
 impl Arm {
     /// The dual pass at strokes d, rates ḋ, d̈ and slew rates (θ̇1, θ̈1):
-    /// τ and M̄ (upper triangle) with their tangents in d (lanes 0..K),
+    /// τ with its tangents in d (lanes 0..K),
     /// ḋ (K..2K) and θ̇1 (2K): by the Newton–Euler route where the arm's
     /// loops are local and `kane` is false, else by the Kane sweep.
     #[inline(always)]
@@ -81,13 +82,13 @@ impl Arm {
     /// temporaries on the stack at a time.
     #[inline(never)]
     fn dual_rnea<const K: usize, const N: usize>(&self, x: &[Dual<N>; K], v: &[Dual<N>; K], a: &[Dual<N>; K], w1: Dual<N>, al1: Dual<N>) -> Result<Rnea<K, Dual<N>>> {
-        rnea::<K, true, Dual<N>>(&self.m, x, v, a, w1, al1, self.m.g)
+        rnea::<K, false, Dual<N>>(&self.m, x, v, a, w1, al1, self.m.g)
     }
 
     /// The Kane sweep over dual numbers.
     #[inline(never)]
     fn dual_kane<const K: usize, const N: usize>(&self, x: &[Dual<N>; K], v: &[Dual<N>; K], a: &[Dual<N>; K], w1: Dual<N>, al1: Dual<N>) -> Result<Rnea<K, Dual<N>>> {
-        let mut acc = Kane::<K, true, Dual<N>>::new(&self.m, w1, al1, self.m.g);
+        let mut acc = Kane::<K, false, Dual<N>>::new(&self.m, w1, al1, self.m.g);
         sweep::<K, K, true, _, _>(&self.m, x, v, a, &mut acc)?;
         Ok(Rnea { tau1: acc.tau1, tau: acc.tau, m11: acc.m11, mbar: acc.mbar })
     }
@@ -119,7 +120,7 @@ impl Arm {
         let (w1, al1) = if self.m.slew { (qd[0], qdd[0]) } else { (0.0, 0.0) };
         let out = with_links!(self.m.k, K => {
             const N: usize = 2 * K + 1;
-            self.id_k::<K, N>(d, dd, ddd, w1, al1, kane)?
+            self.id_k::<K, N>(q, qd, d, dd, ddd, w1, al1, kane)?
         });
         if !(out.tau.iter().all(|x| x.is_finite()) && out.dtau_dq.all_finite() && out.dtau_dqd.all_finite() && out.dtau_dqdd.all_finite()) {
             return Err(Error::NonFiniteResult { what: "inverse-dynamics derivatives" });
@@ -131,14 +132,17 @@ impl Arm {
     /// one arm size's dual pass on the stack at a time (an unoptimised
     /// build would otherwise give every size's temporaries a slot at once).
     #[inline(never)]
-    fn id_k<const K: usize, const N: usize>(&self, d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64, kane: bool) -> Result<InverseDynamicsDerivatives> {
+    #[allow(clippy::too_many_arguments)]
+    fn id_k<const K: usize, const N: usize>(&self, q: &[f64], qd: &[f64], d: &[f64], dd: &[f64], ddd: &[f64], w1: f64, al1: f64, kane: bool) -> Result<InverseDynamicsDerivatives> {
         let s = self.m.slew as usize;
         let n = self.m.n();
         let mut out = InverseDynamicsDerivatives { tau: Coords::zeros(n), dtau_dq: CoordMatrix::zeros(n, n), dtau_dqd: CoordMatrix::zeros(n, n), dtau_dqdd: CoordMatrix::zeros(n, n) };
         let r = self.dual_pass::<K, N>(d, dd, ddd, w1, al1, kane)?;
+        // M̄ from the f64 pass of `mass_matrix` (its tangents are not needed).
+        let (_, _, m11, mbar) = self.bias_and_mass::<K>(q, qd)?;
         if self.m.slew {
             out.tau[0] = r.tau1.re;
-            out.dtau_dqdd[(0, 0)] = r.m11.re;
+            out.dtau_dqdd[(0, 0)] = m11;
             for j in 0..K {
                 out.dtau_dq[(0, s + j)] = r.tau1.eps[j];
                 out.dtau_dqd[(0, s + j)] = r.tau1.eps[rate_lane::<K>(j)];
@@ -151,7 +155,7 @@ impl Arm {
             for j in 0..K {
                 out.dtau_dq[(s + i, s + j)] = t.eps[j];
                 out.dtau_dqd[(s + i, s + j)] = t.eps[rate_lane::<K>(j)];
-                out.dtau_dqdd[(s + i, s + j)] = r.mbar[i.min(j)][i.max(j)].re;
+                out.dtau_dqdd[(s + i, s + j)] = mbar[i.min(j)][i.max(j)];
             }
             if self.m.slew {
                 out.dtau_dqd[(s + i, 0)] = t.eps[2 * K];
@@ -161,9 +165,11 @@ impl Arm {
     }
 
     /// ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ = M̄⁻¹ of forward dynamics at (q, q̇, τ),
-    /// with q̈ itself (docs/model.md §12): M̄ q̈ = τ − b differentiated at the
-    /// solved q̈, ∂q̈/∂x = −M̄⁻¹ (∂b/∂x + (∂M̄/∂x) q̈), from one dual pass at
-    /// q̈ = 0. Allocation-free.
+    /// with q̈ itself (docs/model.md §13): forward dynamics itself (its
+    /// pass and solve, so the same q̈ and errors), then M̄(q) q̈ = τ − b
+    /// differentiated at that q̈, ∂q̈/∂x = −M̄⁻¹ ∂τ_ID/∂x for x = q, q̇ with
+    /// ∂τ_ID/∂x = ∂b/∂x + (∂M̄/∂x) q̈ the inverse-dynamics derivatives at
+    /// (q, q̇, q̈), one dual pass. Allocation-free.
     ///
     /// Errors: as [`Arm::forward_dynamics`], the same error for the same
     /// state; a non-finite derivative.
@@ -172,10 +178,9 @@ impl Arm {
         check_input("tau", tau, self.m.n())?;
         let d = self.strokes("q", q)?;
         let dd = self.strokes("qd", qd)?;
-        let w1 = if self.m.slew { qd[0] } else { 0.0 };
         let out = with_links!(self.m.k, K => {
             const N: usize = 2 * K + 1;
-            self.fd_k::<K, N>(d, dd, w1, tau)?
+            self.fd_k::<K, N>(q, qd, d, dd, tau)?
         });
         if !(out.dqdd_dq.all_finite() && out.dqdd_dqd.all_finite() && out.dqdd_dtau.all_finite()) {
             return Err(Error::NonFiniteResult { what: "forward-dynamics derivatives" });
@@ -186,46 +191,37 @@ impl Arm {
     /// [`Arm::forward_dynamics_derivatives`] for K links, N = 2K + 1 lanes
     /// (not inlined, as [`Arm::id_k`]).
     #[inline(never)]
-    fn fd_k<const K: usize, const N: usize>(&self, d: &[f64], dd: &[f64], w1: f64, tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
+    fn fd_k<const K: usize, const N: usize>(&self, q: &[f64], qd: &[f64], d: &[f64], dd: &[f64], tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
         let s = self.m.slew as usize;
         let n = self.m.n();
         let mut out = ForwardDynamicsDerivatives { qdd: Coords::zeros(n), dqdd_dq: CoordMatrix::zeros(n, n), dqdd_dqd: CoordMatrix::zeros(n, n), dqdd_dtau: CoordMatrix::zeros(n, n) };
-        let zero = [0.0; K];
-        let r = self.dual_pass::<K, N>(d, dd, &zero, w1, 0.0, false)?;
-        let mut bias = [0.0; K];
-        let mut mbar = [[0.0; K]; K];
-        for i in 0..K {
-            bias[i] = r.tau[i].re;
-            for j in i..K {
-                mbar[i][j] = r.mbar[i][j].re;
-            }
-        }
-        // The solve of forward dynamics itself (the same values, so the
-        // same q̈ and the same errors).
-        let qdd = solve_projected(tau, self.m.slew, r.tau1.re, &bias, r.m11.re, &mbar)?;
+        // Forward dynamics exactly as `forward_dynamics` runs it.
+        let (tau1, bias, m11, mbar) = self.bias_and_mass::<K>(q, qd)?;
+        let qdd = solve_projected(tau, self.m.slew, tau1, &bias, m11, &mbar)?;
         let l = cholesky_factor(&mbar).ok_or(Error::NotPositiveDefinite { what: "projected mass matrix M̄" })?;
-        let x = &qdd[s..];
-        let m_of = |i: usize, j: usize| &r.mbar[i.min(j)][i.max(j)];
-        // Columns: dτ_ID/d(lane) = ∂b + (∂M̄) q̈, then −M̄⁻¹ of it.
+        let (w1, al1) = if self.m.slew { (qd[0], qdd[0]) } else { (0.0, 0.0) };
+        let r = self.dual_pass::<K, N>(d, dd, &qdd[s..], w1, al1, false)?;
+        // Column by column: −M̄⁻¹ ∂τ_ID/∂(lane).
         for lane in 0..N {
+            let (target, c) = if lane < K {
+                (&mut out.dqdd_dq, s + lane)
+            } else if lane < 2 * K {
+                (&mut out.dqdd_dqd, s + lane - K)
+            } else if self.m.slew {
+                (&mut out.dqdd_dqd, 0)
+            } else {
+                break;
+            };
             let mut rhs = [0.0; K];
             for i in 0..K {
-                let mut v = r.tau[i].eps[lane];
-                for j in 0..K {
-                    v += m_of(i, j).eps[lane] * x[j];
-                }
-                rhs[i] = -v;
+                rhs[i] = -r.tau[i].eps[lane];
             }
             let col = cholesky_apply(&l, &rhs);
-            let (target, c) = if lane < K { (&mut out.dqdd_dq, s + lane) } else if lane < 2 * K { (&mut out.dqdd_dqd, s + lane - K) } else { (&mut out.dqdd_dqd, 0) };
-            if lane == 2 * K && !self.m.slew {
-                continue;
-            }
             for i in 0..K {
                 target[(s + i, c)] = col[i];
             }
             if self.m.slew {
-                target[(0, c)] = -(r.tau1.eps[lane] + r.m11.eps[lane] * qdd[0]) / r.m11.re;
+                target[(0, c)] = -r.tau1.eps[lane] / m11;
             }
         }
         for j in 0..K {
@@ -237,7 +233,7 @@ impl Arm {
             }
         }
         if self.m.slew {
-            out.dqdd_dtau[(0, 0)] = 1.0 / r.m11.re;
+            out.dqdd_dtau[(0, 0)] = 1.0 / m11;
         }
         out.qdd = qdd;
         Ok(out)

@@ -16,8 +16,6 @@
 //! Everything here is fixed-size and allocation-free, and refuses (with an
 //! error, not a NaN) a state inside a loop's dead-point margin.
 
-#[cfg(not(feature = "std"))]
-use crate::prelude::Float;
 use crate::model::arm::Arm;
 use crate::algorithms::closure::with_links;
 use crate::fixed::{AsCoords, CoordMatrix, Coords, Dependent, MAX_LINKS};
@@ -189,7 +187,7 @@ pub(crate) fn cholesky_factor<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64
         if !(d > 0.0) {
             return None;
         }
-        let ljj = d.sqrt();
+        let ljj = Real::sqrt(d);
         l[j][j] = ljj;
         let inv = 1.0 / ljj;
         for i in j + 1..K {

@@ -11,7 +11,7 @@
 //! S0 = s0 + ½ m|c|²,   SA = sa − ½ m (c_x² − c_y²),   SB = sb − m c_x c_y
 //! ```
 //!
-//! (s0 = (xx + yy)/2, sa = (xx − yy)/2, sb = xy, [`MassProps::slew_moment`]),
+//! (s0 = (xx + yy)/2, sa = (xx − yy)/2, sb = xy, `MassProps::slew_moment`),
 //! so that the slew sees m ρ_c² + I_s(φ) = m ρ_O² + 2 ρ_O (R m c)_x + S0 −
 //! SA cos 2φ + SB sin 2φ; and for a slewing arm the base's moment about the
 //! slew axis. Each column of Y is computed from the arm's own inverse

@@ -28,8 +28,6 @@
 //! and the partials ∂φ/∂d_i by the first line with L̇ → ∂L/∂d_i. The
 //! denominator r × e = σ a b sin γ = −a L sin μ vanishes at a dead point.
 
-#[cfg(not(feature = "std"))]
-use crate::prelude::Float;
 use crate::error::{Result, Triangle};
 use crate::pass::triangle::{close_fixed, close_moving, At, Refused};
 use crate::model::{Drive, MassProps, Mechanism, Tri};

@@ -11,8 +11,6 @@
 //! decide which states close: the same state is accepted or refused by
 //! every route, with the same error.
 
-#[cfg(not(feature = "std"))]
-use crate::prelude::Float;
 use crate::error::{Error, LoopRef, Name, Triangle};
 use crate::model::{Drive, Joint, Tri};
 use crate::planar::{heron2, heron2_of, perp, Rot, V2};
