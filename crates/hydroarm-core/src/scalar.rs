@@ -1,4 +1,4 @@
-//! The scalar the Newton–Euler pass is written over (docs/model.md §12):
+//! The scalar the Newton–Euler pass is written over (docs/model.md §13):
 //! `f64` for every real-time call, and [`Dual`] — forward-mode dual numbers
 //! with N tangent directions — for exact first derivatives through the very
 //! same code (no second model, no step size).

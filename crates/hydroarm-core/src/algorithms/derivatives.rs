@@ -1,4 +1,4 @@
-//! Exact first derivatives of the dynamics (docs/model.md §12): ∂τ/∂q,
+//! Exact first derivatives of the dynamics (docs/model.md §13): ∂τ/∂q,
 //! ∂τ/∂q̇, ∂τ/∂q̈ = M̄ of inverse dynamics, and ∂q̈/∂q, ∂q̈/∂q̇,
 //! ∂q̈/∂τ = M̄⁻¹ of forward dynamics — for model-predictive and optimal
 //! control, linearisation and stiff integration.
@@ -23,7 +23,7 @@ use crate::error::{check_input, Error, Result};
 use crate::scalar::{Dual, Real};
 
 /// The first derivatives of inverse dynamics τ(q, q̇, q̈) at one state
-/// (docs/model.md §12). Matrices are n × n in q's order (slew first where
+/// (docs/model.md §13). Matrices are n × n in q's order (slew first where
 /// the arm has one): row i is τ_i, column j the coordinate q_j.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InverseDynamicsDerivatives {
@@ -39,7 +39,7 @@ pub struct InverseDynamicsDerivatives {
 }
 
 /// The first derivatives of forward dynamics q̈(q, q̇, τ) at one state
-/// (docs/model.md §12), n × n in q's order: row i is q̈_i.
+/// (docs/model.md §13), n × n in q's order: row i is q̈_i.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForwardDynamicsDerivatives {
     /// q̈ (rad/s², m/s²), as [`Arm::forward_dynamics`] gives it.
@@ -94,7 +94,7 @@ impl Arm {
     }
 
     /// ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M̄ of inverse dynamics at (q, q̇, q̈), with
-    /// τ itself (docs/model.md §12): one pass of the real-time code over
+    /// τ itself (docs/model.md §13): one pass of the real-time code over
     /// dual numbers, exact to rounding. Allocation-free.
     ///
     /// Errors: as [`Arm::inverse_dynamics`] (lengths, non-finite inputs, a

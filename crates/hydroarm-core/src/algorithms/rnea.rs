@@ -472,7 +472,7 @@ pub(crate) struct Rnea<const K: usize, T = f64> {
 /// terms alone) (module docs). `m` must be local and have K links. Over
 /// any scalar [`Real`]: `f64`, or dual numbers, whose tangents are then
 /// the derivatives of the result in the directions d, ḋ, d̈, θ̇1, θ̈1 were
-/// seeded with (docs/model.md §12).
+/// seeded with (docs/model.md §13).
 #[inline(always)]
 pub(crate) fn rnea<const K: usize, const MASS: bool, T: Real>(m: &Mechanism, d: &[T], dd: &[T], ddd: &[T], w1: T, al1: T, g: f64) -> Result<Rnea<K, T>> {
     let (d, dd, ddd) = (&d[..K], &dd[..K], &ddd[..K]);
