@@ -587,6 +587,30 @@ class Arm:
         """
         return batch_result(self._native.jacobian_dot(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
 
+    def pitch_jacobian(self, q: Any, *, errors: str = "raise") -> np.ndarray:
+        """``J_p = ∂pitch/∂q``: the tool pitch's row of the task-space Jacobian
+        (rad per rad of slew, rad per m of stroke; its slew entry is 0).
+
+        Args:
+            q: ``(n,)`` or ``(N, n)``.
+
+        Returns:
+            ``(n,)`` or ``(N, n)``.
+        """
+        return batch_result(self._native.pitch_jacobian(self._q(q, "q"), errors), errors)
+
+    def pitch_jacobian_dot(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
+        """``J̇_p`` along ``qd``, so that the pitch's acceleration is ``J_p q̈ + J̇_p q̇``.
+
+        Args:
+            q: ``(n,)`` or ``(N, n)``.
+            qd: ``(n,)`` or ``(N, n)``: rad/s, m/s.
+
+        Returns:
+            ``(n,)`` or ``(N, n)``.
+        """
+        return batch_result(self._native.pitch_jacobian_dot(self._q(q, "q"), self._q(qd, "qd"), errors), errors)
+
     def ee_velocity(self, q: Any, qd: Any, *, errors: str = "raise") -> np.ndarray:
         """The tool point's velocity ``Ė = J q̇`` in m/s.
 
@@ -983,6 +1007,47 @@ class Arm:
         args = ((q, "q"), (qd, "qd"), (tau, "tau"))
         return self._packed_derivatives(self._native.forward_dynamics_derivatives, args, ("qdd", "dqdd_dq", "dqdd_dqd", "dqdd_dtau"), errors)
 
+    def linearize(self, q: Any, qd: Any, tau: Any, dt: float = 0.0, *, errors: str = "raise") -> Any:
+        """The linearised force-driven arm at ``(q, q̇, τ)`` (docs/model.md §13.1).
+
+        For the state ``x = (q, q̇)`` and the input ``u = τ``:
+        ``A = ∂f/∂x = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]``, ``B = [[0], [M̄⁻¹]]`` from the
+        exact forward-dynamics derivatives, and the exact zero-order-hold
+        pair over the period ``dt`` (s): ``A_d = e^{A dt}``,
+        ``B_d = ∫₀^dt e^{A s} ds B`` (``dt = 0``: ``A_d = I``, ``B_d = 0``) —
+        what a discrete LQR or MPC about an operating point designs with.
+
+        Args:
+            q, qd, tau: ``(n,)``, ``(N, n)`` or ``(..., n)`` each (leading shapes broadcast).
+            dt: the sampling period, s (≥ 0).
+
+        Returns:
+            dict with ``"A"``, ``"A_d"`` ``(..., 2n, 2n)``, ``"B"``, ``"B_d"``
+            ``(..., 2n, n)`` and ``"dt"``; with ``errors="nan"`` the tuple
+            ``(dict, status)``.
+
+        Raises:
+            as :meth:`forward_dynamics` at the same state; ``dt`` negative or not finite.
+        """
+        arrays, lead = self._leading(((q, "q"), (qd, "qd"), (tau, "tau")))
+        n = self._n
+
+        def split(a: np.ndarray) -> Dict[str, Any]:
+            a = a.reshape(lead + (2 * n, 6 * n))
+            return {
+                "A": a[..., : 2 * n].copy(),
+                "B": a[..., 2 * n : 3 * n].copy(),
+                "A_d": a[..., 3 * n : 5 * n].copy(),
+                "B_d": a[..., 5 * n :].copy(),
+                "dt": float(dt),
+            }
+
+        result = batch_result(self._native.linearize(*arrays, float(dt), errors), errors, split)
+        if errors == "nan":
+            values, status = result
+            return values, np.asarray(status).reshape(lead)
+        return result
+
     def regressor(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
         """The regressor of inverse dynamics, ``τ = Y(q, q̇, q̈) π`` (docs/model.md §12).
 
@@ -1041,10 +1106,10 @@ class Arm:
             reference: ``(P,)``, the π that the unidentifiable part keeps (e.g. the arm's own).
 
         Returns:
-            dict: ``names``, ``estimate`` (π̂, or ``[m_p]``), ``rank``,
+            dict with ``names``, ``estimate`` (π̂, or ``[m_p]``), ``rank``,
             ``combinations`` (rank × P), ``values``, ``standard_errors``,
             ``identifiable`` (each parameter alone), ``singular_values``,
-            ``residual`` (|W(τ − Yπ̂)|), ``sigma`` (its standard deviation
+            ``residual`` (‖W(τ − Yπ̂)‖), ``sigma`` (its standard deviation
             per row), ``samples``, ``rows``; with ``payload`` also ``m_p``
             and ``m_p_standard_error``.
 

@@ -121,3 +121,45 @@ def test_errors_are_the_dynamics_errors():
     values, status = arm.inverse_dynamics_derivatives([[0.0, 0.1, 0.1], dead], z, z, errors="nan")
     assert status[0] == "" and status[1] == type(want.value).__name__
     assert np.isfinite(values["dtau_dq"][0]).all() and np.isnan(values["dtau_dq"][1]).all()
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_linearize_against_differences_and_scipy_expm(name):
+    scipy_linalg = pytest.importorskip("scipy.linalg")
+    arm = hydroarm.Arm.preset(name)
+    n = arm.n
+    for q, qd, qdd in states(arm, 5, 4):
+        tau = arm.inverse_dynamics(q, qd, qdd)
+        lin = arm.linearize(q, qd, tau, dt=0.01)
+        assert lin["A"].shape == (2 * n, 2 * n) and lin["B"].shape == (2 * n, n)
+
+        def f(x, u):
+            return np.concatenate([x[n:], arm.forward_dynamics(x[:n], x[n:], u)])
+
+        x = np.concatenate([q, qd])
+        assert fd_rel(lin["A"], lambda y: f(y, tau), x) < 1e-6
+        scale = np.max(np.abs(tau))
+        assert fd_rel(lin["B"] * scale, lambda u: f(x, u * scale), tau / scale, 1e-9) < 1e-6
+        aug = np.zeros((3 * n, 3 * n))
+        aug[: 2 * n, : 2 * n] = lin["A"] * 0.01
+        aug[: 2 * n, 2 * n :] = lin["B"] * 0.01
+        e = scipy_linalg.expm(aug)
+        assert rel(lin["A_d"], e[: 2 * n, : 2 * n]) < 1e-12
+        assert rel(lin["B_d"], e[: 2 * n, 2 * n :], 1e-12) < 1e-12
+    with pytest.raises(ValueError, match="dt"):
+        arm.linearize(q, qd, tau, dt=-1.0)
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_pitch_jacobian_and_its_rate(name):
+    arm = hydroarm.Arm.preset(name)
+    for q, qd, qdd in states(arm, 10, 5):
+        jp = arm.pitch_jacobian(q)
+        assert fd_rel(jp[None, :], lambda x: np.array([arm.tool_pitch(x)]), q, 1e-3) < 1e-6
+
+        # d/dt J_p along q̇ = (∂J_p/∂q q̇): the directional derivative.
+        h = 1e-5
+        num = (arm.pitch_jacobian(q + h * qd) - arm.pitch_jacobian(q - h * qd)) / (2 * h)
+        assert rel(arm.pitch_jacobian_dot(q, qd), num, 1e-3) < 1e-6
+    batch = arm.pitch_jacobian(np.array([s[0] for s in states(arm, 3, 6)]))
+    assert batch.shape == (3, arm.n)

@@ -19,7 +19,7 @@
 use crate::arms::{all_cases, full, random_q, random_qd, random_qdd, random_tau, rel_err, richardson, Rng, Worst};
 use crate::common::dm;
 use hydroarm::nalgebra::DMatrix;
-use hydroarm::{Arm, CoordMatrix, Coords, Error};
+use hydroarm::{Arm, Coords, Error, FixedMat};
 
 /// Runs `f` on a thread with a 256 MB stack: this test profile is
 /// unoptimised, where a dual pass's frame is 0.3–3 MB (docs/model.md §13).
@@ -28,7 +28,7 @@ fn big_stack(f: impl FnOnce() + Send + 'static) {
 }
 
 /// The used n × n part as a DMatrix.
-fn mat(m: &CoordMatrix) -> DMatrix<f64> {
+fn mat<const R: usize, const C: usize>(m: &FixedMat<R, C>) -> DMatrix<f64> {
     dm(m).view((0, 0), (m.nrows(), m.ncols())).into_owned()
 }
 
@@ -185,4 +185,105 @@ fn derivatives_refuse_what_the_dynamics_refuse_with_the_same_error() {
             other => panic!("expected a non-finite error, got {other:?}"),
         }
     });
+}
+
+/// The linearised arm (docs/model.md §13.1): A and B against differences
+/// of f(x, u) = (q̇, q̈(q, q̇, τ)), the zero-order-hold pair against
+/// nalgebra's matrix exponential (Padé, an independent algorithm) of the
+/// augmented matrix [[A, B], [0, 0]] h.
+#[test]
+fn linearization_and_its_zero_order_hold_pair() {
+    big_stack(|| {
+        let mut fd_ab = Worst::new("linearize A, B vs differences of f(x, u)", 1e-6);
+        let mut zoh = Worst::new("linearize A_d, B_d vs nalgebra exp (Pade)", 1e-12);
+        for case in crate::arms::presets() {
+            let arm = &case.arm;
+            let n = arm.n();
+            let mut rng = Rng::new(0x11E);
+            for _ in 0..50 {
+                let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
+                let qd = random_qd(arm, &mut rng, 1.0);
+                let tau = random_tau(arm, &q, &mut rng);
+                for dt in [1e-3, 0.02] {
+                    let at = || format!("{} q {:?} dt {dt}", case.name, q.as_slice());
+                    let l = arm.linearize(&q, &qd, &tau, dt).unwrap();
+                    let (a, b) = (mat(&l.a), mat(&l.b));
+                    // f at x + δ e_j, u + δ e_j.
+                    let f = |q: &Coords, qd: &Coords, tau: &Coords| -> Vec<f64> {
+                        let qdd = arm.forward_dynamics(q, qd, tau).unwrap();
+                        qd.as_slice().iter().chain(qdd.as_slice()).copied().collect()
+                    };
+                    let mut na = DMatrix::zeros(2 * n, 2 * n);
+                    let mut nb = DMatrix::zeros(2 * n, n);
+                    for j in 0..n {
+                        let cq = richardson(&mut |h| f(&plus(&q, j, h), &qd, &tau), 1e-5);
+                        let cqd = richardson(&mut |h| f(&q, &plus(&qd, j, h), &tau), 1e-5);
+                        let scale = tau.as_slice().iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                        let ctau = richardson(&mut |h| f(&q, &qd, &plus(&tau, j, h * scale)), 1e-5);
+                        for i in 0..2 * n {
+                            na[(i, j)] = cq[i];
+                            na[(i, n + j)] = cqd[i];
+                            nb[(i, j)] = ctau[i] / scale;
+                        }
+                    }
+                    fd_ab.add(mat_err(&a, &na, 1.0).max(mat_err(&b, &nb, 1e-9)), at);
+                    let mut aug = DMatrix::zeros(3 * n, 3 * n);
+                    aug.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&(&a * dt));
+                    aug.view_mut((0, 2 * n), (2 * n, n)).copy_from(&(&b * dt));
+                    let e = aug.exp();
+                    let (ad, bd) = (mat(&l.a_d), mat(&l.b_d));
+                    zoh.add(mat_err(&ad, &e.view((0, 0), (2 * n, 2 * n)).into_owned(), 1.0).max(mat_err(&bd, &e.view((0, 2 * n), (2 * n, n)).into_owned(), 1e-12)), at);
+                }
+            }
+        }
+        fd_ab.finish();
+        zoh.finish();
+        let arm = Arm::default();
+        let (q, z) = (Coords::from_slice(&[0.0, 0.1, 0.1]).unwrap(), Coords::zeros(3));
+        let g = arm.gravity(&q).unwrap();
+        let l = arm.linearize(&q, &z, &g, 0.0).unwrap();
+        assert_eq!(mat(&l.a_d), DMatrix::identity(6, 6));
+        assert!(mat(&l.b_d).iter().all(|&x| x == 0.0));
+        match arm.linearize(&q, &z, &g, -1e-3) {
+            Err(Error::InvalidOption { name: "dt", .. }) => {}
+            other => panic!("expected a dt error, got {other:?}"),
+        }
+    });
+}
+
+/// The tool pitch's row of the task-space Jacobian and its rate: J_p
+/// against differences of `tool_pitch`, J̇_p against the directional
+/// difference of J_p along q̇ (every arm of the suite).
+#[test]
+fn pitch_jacobian_and_its_rate_equal_differences() {
+    let mut jp_w = Worst::new("pitch_jacobian vs differences of tool_pitch", 1e-6);
+    let mut jd_w = Worst::new("pitch_jacobian_dot vs d/dt pitch_jacobian", 1e-6);
+    for case in all_cases() {
+        let arm = &case.arm;
+        let n = arm.n();
+        let mut rng = Rng::new(0x9173);
+        for _ in 0..states(case.preset).min(50) {
+            let Some(q) = random_q(arm, &mut rng, 0.1) else { continue };
+            let qd = random_qd(arm, &mut rng, 1.0);
+            let at = || format!("{} q {:?}", case.name, q.as_slice());
+            let jp = arm.pitch_jacobian(&q).unwrap();
+            let mut num = vec![0.0; n];
+            for j in 0..n {
+                num[j] = richardson(&mut |h| vec![arm.tool_pitch(&plus(&q, j, h)).unwrap()], 1e-5)[0];
+            }
+            jp_w.add(rel_err(&jp, &num, 1e-3), at);
+            let along = |h: f64| {
+                let mut x = q;
+                for i in 0..n {
+                    x[i] += h * qd[i];
+                }
+                arm.pitch_jacobian(&x).unwrap().as_slice().to_vec()
+            };
+            let mut f = along;
+            let d = richardson(&mut f, 1e-4);
+            jd_w.add(rel_err(&arm.pitch_jacobian_dot(&q, &qd).unwrap(), &d, 1e-3), at);
+        }
+    }
+    jp_w.finish();
+    jd_w.finish();
 }

@@ -65,13 +65,14 @@ pub mod simulate;
 pub mod presets;
 pub mod paper;
 
-pub use algorithms::{check_route, closure, derivatives, dynamics, identify, ik, kinematics, mass, regressor, state};
+pub use algorithms::{check_route, closure, derivatives, dynamics, identify, ik, kinematics, linearize, mass, regressor, state};
 
 pub use closure::Closure;
 pub use fixed::{AsCoords, CoordMatrix, Coords, Dependent, FixedMat, FixedVec, PointJacobian, MAX_COORDS, MAX_DEPENDENT, MAX_LINKS};
 pub use description::{Description, Payload, Side, Warning};
 pub use dynamics::{Energy, PinForces};
 pub use derivatives::{ForwardDynamicsDerivatives, InverseDynamicsDerivatives};
+pub use linearize::{InputMatrix, Linearization, StateMatrix};
 pub use error::{Error, LoopRef, Name, Result, Triangle, Unreachable};
 pub use ik::{Elbow, IkPathError, IkSolution, IkSolutions, Method, Reach};
 pub use hydraulics::inverse::HydraulicForces;

@@ -395,6 +395,18 @@ impl PyArm {
         })
     }
 
+    /// ∂pitch/∂q: (n,) or (N, n).
+    #[pyo3(signature = (q, errors=None))]
+    fn pitch_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "pitch_jacobian", [(q, "q")], &[self.n], errors, |a, [q], out| put(out, &a.pitch_jacobian(q)?))
+    }
+
+    /// The pitch row's rate along q̇: (n,) or (N, n).
+    #[pyo3(signature = (q, qd, errors=None))]
+    fn pitch_jacobian_dot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
+        self.each(py, "pitch_jacobian_dot", [(q, "q"), (qd, "qd")], &[self.n], errors, |a, [q, qd], out| put(out, &a.pitch_jacobian_dot(q, qd)?))
+    }
+
     /// Ė = J q̇: (3,) or (N, 3).
     #[pyo3(signature = (q, qd, errors=None))]
     fn ee_velocity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, errors: Option<&str>) -> Batch<'py> {
@@ -486,6 +498,28 @@ impl PyArm {
         self.each(py, "forward-dynamics derivatives", [(q, "q"), (qd, "qd"), (tau, "tau")], &[n, 1 + 3 * n], errors, move |a, [q, qd, tau], out| {
             let d = a.forward_dynamics_derivatives(q, qd, tau)?;
             put_packed(out, n, &d.qdd, [&d.dqdd_dq, &d.dqdd_dqd, &d.dqdd_dtau]);
+            Ok(())
+        })
+    }
+
+    /// The linearised force-driven arm and its zero-order-hold pair over
+    /// `dt`, packed per state as 2n rows [A_i, B_i, A_d,i, B_d,i]:
+    /// (2n, 6n) or (N, 2n, 6n).
+    #[pyo3(signature = (q, qd, tau, dt, errors=None))]
+    fn linearize<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, dt: f64, errors: Option<&str>) -> Batch<'py> {
+        let n = self.n;
+        self.each(py, "linearisation", [(q, "q"), (qd, "qd"), (tau, "tau")], &[2 * n, 6 * n], errors, move |a, [q, qd, tau], out| {
+            let l = a.linearize(q, qd, tau, dt)?;
+            for (i, row) in out.chunks_exact_mut(6 * n).enumerate() {
+                for j in 0..2 * n {
+                    row[j] = l.a[(i, j)];
+                    row[3 * n + j] = l.a_d[(i, j)];
+                }
+                for j in 0..n {
+                    row[2 * n + j] = l.b[(i, j)];
+                    row[5 * n + j] = l.b_d[(i, j)];
+                }
+            }
             Ok(())
         })
     }

@@ -9,7 +9,7 @@
 use crate::prelude::*;
 use crate::model::arm::Arm;
 use crate::algorithms::closure::{with_links, Closure};
-use crate::fixed::{AsCoords, PointJacobian, MAX_COORDS, MAX_LINKS};
+use crate::fixed::{AsCoords, Coords, PointJacobian, MAX_COORDS, MAX_LINKS};
 use crate::error::{check_input, check_result, Error, Result};
 use crate::model::FrameRef;
 use crate::planar::V2;
@@ -213,47 +213,93 @@ impl Arm {
     pub fn ee_jacobian_dot(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<PointJacobian> {
         let q = q.coords();
         let qd = qd.coords();
-        let d = self.strokes("q", q)?;
-        let dd = self.strokes("qd", qd)?;
         let (c1, s1) = self.slew_cs(q);
         let off = self.m.slew as usize;
         let w = if self.m.slew { qd[0] } else { 0.0 };
         let mut jd = PointJacobian::zeros(3, self.m.n());
-        with_links!(self.m.k, K => {
+        let (t, cols) = self.tool_rate_columns(q, qd)?;
+        for (i, (pd, _)) in cols.iter().take(self.m.k).enumerate() {
+            let p = t.d[i];
+            let col = if self.m.slew {
+                Vector3::new(c1 * pd[0] - s1 * w * p[0], s1 * pd[0] + c1 * w * p[0], pd[1])
+            } else {
+                Vector3::new(pd[0], 0.0, pd[1])
+            };
+            for r in 0..3 {
+                jd[(r, off + i)] = col[r];
+            }
+        }
+        if self.m.slew {
+            let (rho, rd) = (t.x[0], t.v[0]);
+            jd[(0, 0)] = -rd * s1 - rho * c1 * w;
+            jd[(1, 0)] = rd * c1 - rho * s1 * w;
+        }
+        if !jd.all_finite() {
+            return Err(Error::NonFiniteResult { what: "Jacobian rate" });
+        }
+        Ok(jd)
+    }
+
+    /// J_p = ∂pitch/∂q (rad per rad of slew, rad per m of stroke): the
+    /// tool pitch's row of the task-space Jacobian (its slew entry is 0:
+    /// the pitch is measured in the arm plane). Errors at a dead point.
+    pub fn pitch_jacobian(&self, q: &(impl AsCoords + ?Sized)) -> Result<Coords> {
+        let q = q.coords();
+        let d = self.strokes("q", q)?;
+        let (_, _, jac) = self.plane_tool_jacobian(d)?;
+        let off = self.m.slew as usize;
+        let mut out = Coords::zeros(self.m.n());
+        for i in 0..self.m.k {
+            out[off + i] = jac[2][i];
+        }
+        check_result("pitch Jacobian", &out)?;
+        Ok(out)
+    }
+
+    /// J̇_p, the pitch row's rate along q̇, so that the pitch's acceleration
+    /// is J_p q̈ + J̇_p q̇: by polarisation of the pitch's velocity-product
+    /// acceleration, as [`Arm::ee_jacobian_dot`].
+    pub fn pitch_jacobian_dot(&self, q: &(impl AsCoords + ?Sized), qd: &(impl AsCoords + ?Sized)) -> Result<Coords> {
+        let (q, qd) = (q.coords(), qd.coords());
+        let (_, cols) = self.tool_rate_columns(q, qd)?;
+        let off = self.m.slew as usize;
+        let mut out = Coords::zeros(self.m.n());
+        for (i, (_, pitch)) in cols.iter().take(self.m.k).enumerate() {
+            out[off + i] = *pitch;
+        }
+        check_result("pitch Jacobian rate", &out)?;
+        Ok(out)
+    }
+
+    /// The tool point's state at (q, q̇, 0) and, per stroke i, the
+    /// polarised rates of its in-plane partial and of the pitch's:
+    /// (B(ḋ + σ e_i) − B(ḋ − σ e_i)) / 4σ of the velocity-product
+    /// accelerations (quadratic in ḋ, so exact), σ = max |ḋ| (≥ 1e-3).
+    #[allow(clippy::type_complexity)]
+    fn tool_rate_columns(&self, q: &[f64], qd: &[f64]) -> Result<(Pt<MAX_LINKS>, [(V2, f64); MAX_LINKS])> {
+        let d = self.strokes("q", q)?;
+        let dd = self.strokes("qd", qd)?;
+        let mut cols = [(V2::zeros(), 0.0); MAX_LINKS];
+        let t = with_links!(self.m.k, K => {
             let zero = [0.0; K];
             let (t, _) = self.tool_state::<K>(d, &dd[..K], &zero)?;
             let sigma = dd.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-3);
-            // ∂E_plane/∂d_i and its rate.
-            for i in 0..K {
+            for (i, col) in cols.iter_mut().enumerate().take(K) {
                 let mut plus = [0.0; K];
                 let mut minus = [0.0; K];
                 plus.copy_from_slice(&dd[..K]);
                 minus.copy_from_slice(&dd[..K]);
                 plus[i] += sigma;
                 minus[i] -= sigma;
-                let (tp, _) = self.tool_state::<K>(d, &plus, &zero)?;
-                let (tm, _) = self.tool_state::<K>(d, &minus, &zero)?;
-                let pd = (tp.a - tm.a) / (4.0 * sigma);
-                let p = t.d[i];
-                let col = if self.m.slew {
-                    Vector3::new(c1 * pd[0] - s1 * w * p[0], s1 * pd[0] + c1 * w * p[0], pd[1])
-                } else {
-                    Vector3::new(pd[0], 0.0, pd[1])
-                };
-                for r in 0..3 {
-                    jd[(r, off + i)] = col[r];
-                }
+                let (tp, fp) = self.tool_state::<K>(d, &plus, &zero)?;
+                let (tm, fm) = self.tool_state::<K>(d, &minus, &zero)?;
+                *col = ((tp.a - tm.a) / (4.0 * sigma), (fp.al - fm.al) / (4.0 * sigma));
             }
-            if self.m.slew {
-                let (rho, rd) = (t.x[0], t.v[0]);
-                jd[(0, 0)] = -rd * s1 - rho * c1 * w;
-                jd[(1, 0)] = rd * c1 - rho * s1 * w;
-            }
+            let mut full = Pt::<MAX_LINKS> { x: t.x, d: [V2::zeros(); MAX_LINKS], v: t.v, a: t.a };
+            full.d[..K].copy_from_slice(&t.d);
+            full
         });
-        if !jd.all_finite() {
-            return Err(Error::NonFiniteResult { what: "Jacobian rate" });
-        }
-        Ok(jd)
+        Ok((t, cols))
     }
 
     /// ∂(E_plane, pitch)/∂d in the plane (3 × K as rows ρ, h, pitch), with

@@ -7,6 +7,8 @@
 //! - [`mass`]: the mass and centre of mass of a pose (tipping);
 //! - [`derivatives`]: exact ∂τ/∂(q, q̇, q̈) and ∂q̈/∂(q, q̇, τ), one pass of
 //!   the real-time code over dual numbers;
+//! - [`linearize`]: A, B of the force-driven arm and their zero-order-hold
+//!   pair, from the exact derivatives;
 //! - [`payload`]: ∂τ/∂m_p, the payload mass's share of inverse dynamics;
 //! - [`regressor`]: τq = Y(q, q̇, q̈) π, linear in the inertial parameters;
 //! - [`identify`]: least squares for π (or a payload mass) from samples;
@@ -28,6 +30,7 @@ pub mod dynamics;
 pub mod identify;
 pub mod ik;
 pub mod kinematics;
+pub mod linearize;
 pub mod mass;
 pub mod payload;
 pub mod regressor;
