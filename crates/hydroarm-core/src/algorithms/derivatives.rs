@@ -52,6 +52,13 @@ pub struct ForwardDynamicsDerivatives {
     pub dqdd_dtau: CoordMatrix,
 }
 
+/// The most links the Kane route over dual numbers is compiled for (arms
+/// with non-local loops; local ones take the Newton–Euler pass for every
+/// size). Its frames carry K partials of 2K + 1 lanes each, so its code
+/// grows as K²: the sizes 5 and 6 would be two thirds of the derivatives'
+/// compile time.
+const MAX_KANE_LINKS: usize = 4;
+
 /// Lane of ∂/∂ḋ_i in a pass over K links (after the K lanes of ∂/∂d).
 const fn rate_lane<const K: usize>(i: usize) -> usize {
     K + i
@@ -74,7 +81,13 @@ impl Arm {
         }
         let w1 = if self.m.slew { Dual::seeded(w1, 2 * K) } else { Dual::cst(0.0) };
         let al1 = Dual::cst(al1);
-        if self.m.local && !kane { self.dual_rnea(&x, &v, &a, w1, al1) } else { self.dual_kane(&x, &v, &a, w1, al1) }
+        if self.m.local && !kane {
+            self.dual_rnea(&x, &v, &a, w1, al1)
+        } else if K <= MAX_KANE_LINKS {
+            self.dual_kane(&x, &v, &a, w1, al1)
+        } else {
+            Err(Error::InvalidOption { name: "links", value: K as f64, requirement: "derivatives of an arm with non-local loops (the Kane route) are compiled for up to 4 links" })
+        }
     }
 
     /// The Newton–Euler pass over dual numbers. Each route is a function
