@@ -943,13 +943,24 @@ class Arm:
         """
         return self.inertial_parameter_names(), self._native.inertial_parameters()
 
+    def _broadcast(self, call: Any, args: "tuple[tuple[Any, str], ...]", make: Any, errors: str) -> Any:
+        """A native batch call over states of any leading shape: the inputs
+        flattened to ``(N, n)`` (``_leading``), ``call(*arrays)``'s values
+        turned by ``make(values, lead)``, the status of ``errors="nan"``
+        shaped as the leading shape."""
+        arrays, lead = self._leading(args)
+        result = batch_result(call(*arrays), errors, lambda values: make(values, lead))
+        if errors == "nan":
+            values, status = result
+            return values, np.asarray(status).reshape(lead)
+        return result
+
     def _packed_derivatives(self, native: Any, args: "tuple[tuple[Any, str], ...]", keys: "tuple[str, str, str, str]", errors: str) -> Any:
         """A native derivatives call over states of any leading shape, its
         packed ``(..., n, 1 + 3n)`` rows split into a dict of arrays."""
-        arrays, lead = self._leading(args)
         n = self._n
 
-        def split(a: np.ndarray) -> Dict[str, np.ndarray]:
+        def split(a: np.ndarray, lead: "tuple[int, ...]") -> Dict[str, np.ndarray]:
             a = a.reshape(lead + (n, 1 + 3 * n))
             return {
                 keys[0]: a[..., 0].copy(),
@@ -958,11 +969,7 @@ class Arm:
                 keys[3]: a[..., 1 + 2 * n :].copy(),
             }
 
-        result = batch_result(native(*arrays, errors), errors, split)
-        if errors == "nan":
-            values, status = result
-            return values, np.asarray(status).reshape(lead)
-        return result
+        return self._broadcast(lambda *a: native(*a, errors), args, split, errors)
 
     def inverse_dynamics_derivatives(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
         """Exact first derivatives of inverse dynamics (docs/model.md §13).
@@ -1029,10 +1036,9 @@ class Arm:
         Raises:
             as :meth:`forward_dynamics` at the same state; ``dt`` negative or not finite.
         """
-        arrays, lead = self._leading(((q, "q"), (qd, "qd"), (tau, "tau")))
         n = self._n
 
-        def split(a: np.ndarray) -> Dict[str, Any]:
+        def split(a: np.ndarray, lead: "tuple[int, ...]") -> Dict[str, Any]:
             a = a.reshape(lead + (2 * n, 6 * n))
             return {
                 "A": a[..., : 2 * n].copy(),
@@ -1042,11 +1048,8 @@ class Arm:
                 "dt": float(dt),
             }
 
-        result = batch_result(self._native.linearize(*arrays, float(dt), errors), errors, split)
-        if errors == "nan":
-            values, status = result
-            return values, np.asarray(status).reshape(lead)
-        return result
+        args = ((q, "q"), (qd, "qd"), (tau, "tau"))
+        return self._broadcast(lambda *a: self._native.linearize(*a, float(dt), errors), args, split, errors)
 
     def regressor(self, q: Any, qd: Any, qdd: Any, *, errors: str = "raise") -> Any:
         """The regressor of inverse dynamics, ``τ = Y(q, q̇, q̈) π`` (docs/model.md §12).
@@ -1064,17 +1067,13 @@ class Arm:
         Raises:
             as :meth:`inverse_dynamics` at the same state.
         """
-        (qa, qda, qdda), lead = self._leading(((q, "q"), (qd, "qd"), (qdd, "qdd")))
         names = self.inertial_parameter_names()
 
-        def named(y: np.ndarray) -> Dict[str, Any]:
+        def named(y: np.ndarray, lead: "tuple[int, ...]") -> Dict[str, Any]:
             return {"Y": y.reshape(lead + y.shape[-2:]), "names": names}
 
-        result = batch_result(self._native.regressor(qa, qda, qdda, errors), errors, named)
-        if errors == "nan":
-            values, status = result
-            return values, np.asarray(status).reshape(lead)
-        return result
+        args = ((q, "q"), (qd, "qd"), (qdd, "qdd"))
+        return self._broadcast(lambda *a: self._native.regressor(*a, errors), args, named, errors)
 
     def identify(
         self,
